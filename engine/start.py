@@ -1,0 +1,53 @@
+"""Initial states: plates, grains placed (random or layered), relaxed to small overlaps."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import grain_z_range, layered_positions, make_plates, random_positions
+from .integrate import setup
+from .params import Params
+from .relax import fire_relax
+from .state import Model, State
+
+
+# after reaching overlap_tol, relax on towards this for at most this many more iterations (cheap below jamming)
+OVERLAP_AIM = 1e-4
+EXTRA_RELAX_ITER = 20000
+
+
+class PackingError(RuntimeError):
+    """The start could not be relaxed to the overlap tolerance."""
+
+
+@dataclass
+class StartInfo:
+    relax_iterations: int
+    relax_max_overlap: float
+
+
+def initial_state(p: Params) -> tuple[Model, State, StartInfo]:
+    """Plates and grains for `p`, relaxed until the largest overlap is below p.overlap_tol, at rest."""
+    rng = np.random.default_rng(p.seed)
+    plates = make_plates(p, rng)
+    model = Model.from_params(p, plates)
+    position = random_positions(p, rng) if p.start == "disordered" else layered_positions(p, rng)
+    beads = plates.bead_positions(0.0, p.lx)
+    # While relaxing, flat walls keep grain centres above the highest bead centre of each
+    # plate: a grain pushed into a hole below the beads would be caged there by the backstop.
+    z_lo, z_hi = grain_z_range(p)
+    relax = lambda tol, n_iter: fire_relax(position, beads, p.lx, p.ly, z_lo - model.radius, z_hi + model.radius,
+                                           True, model.radius, model.bead_radius, p.skin, tol, n_iter)
+    iterations, worst = relax(p.overlap_tol, p.relax_max_iter)
+    if worst < p.overlap_tol and OVERLAP_AIM < p.overlap_tol:
+        more, worst = relax(OVERLAP_AIM, EXTRA_RELAX_ITER)
+        iterations += more
+    if worst >= p.overlap_tol:
+        raise PackingError(
+            f"could not pack phi = {p.phi:g} ({p.n_grains} grains, {p.start} start, plate_height = "
+            f"{p.plate_height:g}): after {iterations} FIRE iterations the largest overlap is {worst:.3g} d, "
+            f"above overlap_tol = {p.overlap_tol:g} d. Lower phi, raise --overlap-tol, or raise --relax-max-iter.")
+    state = State.at_rest(position, model)
+    setup(model, state)
+    return model, state, StartInfo(relax_iterations=int(iterations), relax_max_overlap=float(worst))
