@@ -12,6 +12,8 @@ from .relax import fire_relax
 from .state import Model, State
 
 
+# relaxation stage 1 ends when no overlap is deeper than this (d)
+CAGE_SAFE_OVERLAP = 0.02
 # after reaching overlap_tol, relax on towards this for at most this many more iterations (cheap below jamming)
 OVERLAP_AIM = 1e-4
 EXTRA_RELAX_ITER = 20000
@@ -34,14 +36,19 @@ def initial_state(p: Params) -> tuple[Model, State, StartInfo]:
     model = Model.from_params(p, plates)
     position = random_positions(p, rng) if p.start == "disordered" else layered_positions(p, rng)
     beads = plates.bead_positions(0.0, p.lx)
-    # While relaxing, flat walls keep grain centres above the highest bead centre of each
-    # plate: a grain pushed into a hole below the beads would be caged there by the backstop.
+    # Stage 1: flat walls keep grain centres above the highest bead centre of each plate
+    # until no overlap is deep: a grain pushed from a random start into a hole below the
+    # beads would be caged there by the backstop. Stage 2: the true backstops, so that
+    # grains may settle into the plates' holes (MODEL.md), down to overlap_tol.
     z_lo, z_hi = grain_z_range(p)
-    relax = lambda tol, n_iter: fire_relax(position, beads, p.lx, p.ly, z_lo - model.radius, z_hi + model.radius,
-                                           True, model.radius, model.bead_radius, p.skin, tol, n_iter)
-    iterations, worst = relax(p.overlap_tol, p.relax_max_iter)
+    relax = lambda lo, hi, tol, n_iter: fire_relax(position, beads, p.lx, p.ly, lo, hi, True, model.radius,
+                                                   model.bead_radius, p.skin, tol, n_iter)
+    iterations, worst = relax(z_lo - model.radius, z_hi + model.radius, max(CAGE_SAFE_OVERLAP, p.overlap_tol),
+                              p.relax_max_iter // 2)
+    more, worst = relax(p.wall_lo, p.wall_hi, p.overlap_tol, p.relax_max_iter - iterations)
+    iterations += more
     if worst < p.overlap_tol and OVERLAP_AIM < p.overlap_tol:
-        more, worst = relax(OVERLAP_AIM, EXTRA_RELAX_ITER)
+        more, worst = relax(p.wall_lo, p.wall_hi, OVERLAP_AIM, EXTRA_RELAX_ITER)
         iterations += more
     if worst >= p.overlap_tol:
         raise PackingError(

@@ -1,0 +1,67 @@
+"""Command line: `python -m engine run --phi 0.6 --force 4e4 --seed 1 --t-max 100 --out run.nc`.
+
+Every Params field is an option (`--t-max` for t_max); `--help` lists them with units and defaults.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+
+from .params import ParameterError, Params
+from .start import PackingError
+
+
+def _option(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _add_param_options(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("model and run parameters (units: d = grain diameter, m = grain mass, t = time)")
+    for f in dataclasses.fields(Params):
+        unit = f.metadata.get("unit", "")
+        unit_txt = f" [{unit}]" if unit and unit != "1" else ""
+        help_txt = f"{f.metadata.get('help', '')}{unit_txt} (default: {f.default!r})"
+        if f.name == "snapshot_times":
+            g.add_argument(_option(f.name), type=float, nargs="*", default=(), metavar="T", help=help_txt)
+        elif f.name == "start":
+            g.add_argument(_option(f.name), choices=["disordered", "ordered"], default=f.default, help=help_txt)
+        else:
+            g.add_argument(_option(f.name), type=type(f.default), default=f.default, help=help_txt)
+
+
+def params_from_args(args: argparse.Namespace) -> Params:
+    kw = {f.name: getattr(args, f.name) for f in dataclasses.fields(Params)}
+    kw["snapshot_times"] = tuple(kw["snapshot_times"])
+    return Params(**kw)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m engine", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="simulate one (phi, F, seed) cell and write one netCDF file",
+                         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    run.add_argument("--out", required=True, help="output netCDF file (written whole, under a temporary name first)")
+    run.add_argument("--checkpoint", default=None,
+                     help="checkpoint file (default: OUT.checkpoint.npz); an existing one for the same run is resumed")
+    run.add_argument("--quiet", action="store_true", help="no progress bar or messages")
+    _add_param_options(run)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.command == "run":
+        from .simulation import run
+        try:
+            p = params_from_args(args).validate()
+        except ParameterError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        log = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
+        try:
+            run(p, args.out, checkpoint=args.checkpoint, quiet=args.quiet, log=log)
+        except PackingError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 3
+    return 0

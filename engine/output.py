@@ -1,0 +1,177 @@
+"""The run's netCDF file and its checkpoints. Both are written to a temporary
+name and renamed when whole, so a killed run never leaves a partial file."""
+from __future__ import annotations
+
+import dataclasses
+import datetime
+import json
+import os
+import subprocess
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .geometry import Plates
+from .start import StartInfo
+from .params import Params
+from .record import SERIES, Record
+from .state import V_PLATE, X_PLATE, Model, State
+
+# parameters that may change between a checkpoint and its resumption
+RESUMABLE_CHANGES = ("t_max", "checkpoint_every", "threads")
+
+
+def source_revision() -> str:
+    here = os.path.dirname(os.path.abspath(__file__))
+    try:
+        rev = subprocess.run(["git", "-C", here, "rev-parse", "--short", "HEAD"], capture_output=True,
+                             text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", here, "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return (rev + ("-dirty" if dirty else "")) if rev else "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _replace_atomically(path: str, write) -> None:
+    tmp = f"{path}.tmp{os.getpid()}"
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_second: float) -> xr.Dataset:
+    series = {k: np.asarray(v) for k, v in rec.series.items()}
+    data = {name: ("time", series[name], {"units": unit, "long_name": long})
+            for name, (unit, long) in SERIES.items()}
+    nbins = p.profile_bins
+    z_edges = np.linspace(model.wall_lo, model.wall_hi, nbins + 1)
+    prof_shape = (len(rec.profile_time), nbins)
+    data["profile_vx"] = (("profile_time", "z"), np.asarray(rec.profile_vx).reshape(prof_shape),
+                          {"units": "d / t", "long_name": "mean grain v_x in each z bin over the window ending at profile_time"})
+    data["profile_density"] = (("profile_time", "z"), np.asarray(rec.profile_density).reshape(prof_shape),
+                               {"units": "1", "long_name": "local packing fraction in each z bin over the window"})
+    n = state.n_grains
+    snap = np.asarray(rec.snapshot_position).reshape(len(rec.snapshot_time), n, 3)
+    data["snapshot_position"] = (("snapshot_time", "grain", "xyz"), snap, {"units": "d", "long_name": "grain positions"})
+    data["grain_position_initial"] = (("grain", "xyz"), rec.initial_position,
+                                      {"units": "d", "long_name": "relaxed grain positions at t = 0 (velocities zero)"})
+    data["bottom_bead_position"] = (("bottom_bead", "xyz"), model.plates.bottom, {"units": "d"})
+    data["top_bead_position_initial"] = (("top_bead", "xyz"), model.plates.top_base,
+                                         {"units": "d", "long_name": "top plate beads at x_plate = 0"})
+    data["grain_position_final"] = (("grain", "xyz"), state.position, {"units": "d"})
+    data["grain_velocity_final"] = (("grain", "xyz"), state.velocity, {"units": "d / t"})
+    data["grain_omega_final"] = (("grain", "xyz"), state.omega, {"units": "1 / t"})
+    coords = {
+        "time": ("time", series["time"], {"units": "t", "long_name": "simulated time (end of a full step)"}),
+        "profile_time": ("profile_time", np.asarray(rec.profile_time, float), {"units": "t"}),
+        "z": ("z", 0.5 * (z_edges[1:] + z_edges[:-1]), {"units": "d", "long_name": "bin centre height"}),
+        "snapshot_time": ("snapshot_time", np.asarray(rec.snapshot_time, float), {"units": "t"}),
+        "xyz": ("xyz", np.array(["x", "y", "z"])),
+    }
+    attrs = {k: v for k, v in p.as_attrs().items()}
+    attrs["snapshot_times"] = np.asarray(p.snapshot_times, float)
+    attrs.update({
+        "title": "Sheared granular suspension between rough plates at constant force",
+        "model": "Silbert L3 Hookean contacts with shear history (see MODEL.md)",
+        "units": "grain diameter d = 1, grain mass m = 1, time t as in MODEL.md",
+        "phi_prime": p.phi_prime,
+        "n_grains": p.n_grains,
+        "n_beads_per_plate": p.n_beads_per_plate,
+        "shear_stress": p.shear_stress,
+        "collision_time": p.collision_time,
+        "wall_lo": model.wall_lo,
+        "wall_hi": model.wall_hi,
+        "x_plate_final": float(state.plate[X_PLATE]),
+        "v_plate_final": float(state.plate[V_PLATE]),
+        "relax_iterations": start.relax_iterations,
+        "relax_max_overlap": start.relax_max_overlap,
+        "n_steps": state.step,
+        "n_list_rebuilds": state.n_rebuilds,
+        "engine_version": __version__,
+        "source_revision": source_revision(),
+        "wall_time_s": rec.wall_time,
+        "steps_per_second": steps_per_second,
+        "grain_steps_per_second": steps_per_second * p.n_grains,
+        "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+    })
+    attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in attrs.items()}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def write_run(path: str, p: Params, model: Model, state: State, rec, start, steps_per_second: float) -> None:
+    ds = build_dataset(p, model, state, rec, start, steps_per_second)
+    d = os.path.dirname(os.path.abspath(path))
+    os.makedirs(d, exist_ok=True)
+    _replace_atomically(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4"))
+
+
+# ----- checkpoints ---------------------------------------------------------------
+
+def _params_key(p: Params) -> str:
+    d = p.as_attrs()
+    for k in RESUMABLE_CHANGES:
+        d.pop(k)
+    return json.dumps(d, sort_keys=True)
+
+
+def save_checkpoint(path: str, p: Params, model: Model, state: State, rec, start, wall_time: float) -> None:
+    arrays = {f"state.{k}": v for k, v in state.to_arrays().items()}
+    arrays["plates.bottom"] = model.plates.bottom
+    arrays["plates.top_base"] = model.plates.top_base
+    for k, v in rec.series.items():
+        arrays[f"series.{k}"] = np.asarray(v, float)
+    nb = p.profile_bins
+    n = state.n_grains
+    arrays["profile_time"] = np.asarray(rec.profile_time, float)
+    arrays["profile_density"] = np.asarray(rec.profile_density).reshape(-1, nb)
+    arrays["profile_vx"] = np.asarray(rec.profile_vx).reshape(-1, nb)
+    arrays["profile_count"] = rec.profile_count if rec.profile_count is not None else np.zeros(nb)
+    arrays["profile_sum_vx"] = rec.profile_sum_vx if rec.profile_sum_vx is not None else np.zeros(nb)
+    arrays["snapshot_time"] = np.asarray(rec.snapshot_time, float)
+    arrays["snapshot_position"] = np.asarray(rec.snapshot_position).reshape(-1, n, 3)
+    arrays["initial_position"] = rec.initial_position
+    meta = {"params": _params_key(p), "profile_samples": rec.profile_samples, "wall_time": wall_time,
+            "start": dataclasses.asdict(start), "engine_version": __version__}
+    arrays["meta"] = np.array(json.dumps(meta))
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+
+    def write(tmp):
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
+    _replace_atomically(path, write)
+
+
+class CheckpointMismatch(RuntimeError):
+    pass
+
+
+def load_checkpoint(path: str, p: Params):
+    """(model, state, record, start) from `path`, or None if there is no checkpoint."""
+    if not os.path.exists(path):
+        return None
+    with np.load(path) as z:
+        meta = json.loads(str(z["meta"]))
+        if meta["params"] != _params_key(p):
+            raise CheckpointMismatch(
+                f"checkpoint {path} belongs to a run with other parameters; delete it to start afresh")
+        state = State.from_arrays({k[len("state."):]: z[k] for k in z.files if k.startswith("state.")})
+        plates = Plates(bottom=z["plates.bottom"], top_base=z["plates.top_base"])
+        rec = Record()
+        rec.series = {k[len("series."):]: list(z[k]) for k in z.files if k.startswith("series.")}
+        rec.profile_time = list(z["profile_time"])
+        rec.profile_density = list(z["profile_density"])
+        rec.profile_vx = list(z["profile_vx"])
+        rec.profile_count = z["profile_count"].copy()
+        rec.profile_sum_vx = z["profile_sum_vx"].copy()
+        rec.profile_samples = int(meta["profile_samples"])
+        rec.snapshot_time = list(z["snapshot_time"])
+        rec.snapshot_position = list(z["snapshot_position"])
+        rec.initial_position = z["initial_position"].copy()
+        rec.wall_time = float(meta["wall_time"])
+    model = Model.from_params(p, plates)
+    return model, state, rec, StartInfo(**meta["start"])

@@ -1,0 +1,133 @@
+"""One sheared run: start, time loop with sampling, checkpoints, and the output file."""
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import numba
+import numpy as np
+
+from .integrate import advance
+from .observables import (accumulate_profiles, contact_stats, kinetic_energy, mean_psi6,
+                          structure_factor)
+from .output import load_checkpoint, save_checkpoint, write_run
+from .params import Params
+from .record import SERIES, Record
+from .start import StartInfo, initial_state
+from .state import F_GRAINS_ON_PLATE, V_PLATE, X_PLATE, Model, State
+
+K_STUDY = 2.0 * np.pi                                  # S_k at k = (0, 0, 2 pi / d)
+KZ_SCAN = 2.0 * np.pi / np.linspace(1.3, 0.7, 121)     # layer spacings 1.3 d ... 0.7 d
+
+def sample(model: Model, state: State, rec: Record, t: float) -> None:
+    s = state
+    z = s.position[:, 2]
+    worst, n_gg, n_gb, n_gw = contact_stats(
+        s.position, s.bead_position, s.gg_start, s.gg_j, s.gb_start, s.gb_b, model.lx, model.ly,
+        model.wall_lo, model.wall_hi, model.walls, model.radius, model.bead_radius)
+    scan = structure_factor(z, KZ_SCAN)
+    m = int(np.argmax(scan))
+    values = {
+        "time": t,
+        "v_shear": s.plate[V_PLATE],
+        "x_plate": s.plate[X_PLATE],
+        "plate_force_grains": s.plate[F_GRAINS_ON_PLATE],
+        "S_k": structure_factor(z, np.array([K_STUDY]))[0],
+        "S_peak": scan[m],
+        "kz_peak": KZ_SCAN[m],
+        "psi6": mean_psi6(s.position, model.lx, model.ly),
+        "kinetic_energy": kinetic_energy(s.velocity, s.omega, model.mass, model.inertia),
+        "max_overlap": worst,
+        "contact_number": (2 * n_gg + n_gb + n_gw) / s.n_grains,
+    }
+    for k, v in values.items():
+        rec.series[k].append(float(v))
+
+
+def _profile_sample(p: Params, model: Model, state: State, rec: Record, t: float, samples_per_window: int):
+    if rec.profile_count is None:
+        rec.profile_count = np.zeros(p.profile_bins)
+        rec.profile_sum_vx = np.zeros(p.profile_bins)
+    accumulate_profiles(state.position[:, 2], state.velocity[:, 0], model.wall_lo, model.wall_hi,
+                        rec.profile_count, rec.profile_sum_vx)
+    rec.profile_samples += 1
+    if rec.profile_samples == samples_per_window:
+        bin_volume = p.lx * p.ly * (model.wall_hi - model.wall_lo) / p.profile_bins
+        rec.profile_time.append(t)
+        rec.profile_density.append(rec.profile_count / rec.profile_samples * (np.pi / 6.0) / bin_volume)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rec.profile_vx.append(np.where(rec.profile_count > 0, rec.profile_sum_vx / rec.profile_count, np.nan))
+        rec.profile_count = np.zeros(p.profile_bins)
+        rec.profile_sum_vx = np.zeros(p.profile_bins)
+        rec.profile_samples = 0
+
+
+def _progress(p: Params, quiet: bool, initial: float):
+    show = not quiet and sys.stderr.isatty()
+    if not show:
+        return None
+    from tqdm import tqdm
+    return tqdm(total=p.t_max, initial=initial, unit="t", desc=f"phi={p.phi:g} F={p.force:g} seed={p.seed}",
+                bar_format="{desc} {percentage:3.0f}%|{bar}| t={n:.2f}/{total:g} [{elapsed}<{remaining}{postfix}]")
+
+
+def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False, log=None) -> str:
+    """Simulate `p` and write `out` (netCDF); resume from `checkpoint` if it holds this run."""
+    p.validate()
+    numba.set_num_threads(min(p.threads, numba.config.NUMBA_NUM_THREADS))
+    checkpoint = checkpoint or out + ".checkpoint.npz"
+    say = log or (lambda msg: None)
+    resumed = load_checkpoint(checkpoint, p)
+    if resumed is not None:
+        model, state, rec, start = resumed
+        say(f"resuming {out} from {checkpoint} at t = {state.step * p.dt:g}")
+    else:
+        t0 = time.perf_counter()
+        model, state, start = initial_state(p)
+        say(f"start: {p.n_grains} grains, {start.relax_iterations} FIRE iterations, "
+            f"largest overlap {start.relax_max_overlap:.2e} d ({time.perf_counter() - t0:.1f} s)")
+        rec = Record(initial_position=state.position.copy())
+        sample(model, state, rec, 0.0)
+        _snapshots(p, state, rec, 0.0)
+    samples_per_window = max(1, int(round(p.profile_every / p.sample_every)))
+    chunk = p.steps_per_sample
+    ckpt_steps = int(round(p.checkpoint_every / p.dt)) if p.checkpoint_every > 0 else 0
+    bar = _progress(p, quiet, state.step * p.dt)
+    t_wall = time.perf_counter()
+    steps_at_start = state.step
+    last_ckpt = state.step
+    while state.step < p.n_steps:
+        n = min(chunk, p.n_steps - state.step)
+        advance(model, state, n)
+        t = state.step * p.dt
+        sample(model, state, rec, t)
+        _profile_sample(p, model, state, rec, t, samples_per_window)
+        _snapshots(p, state, rec, t)
+        elapsed = time.perf_counter() - t_wall
+        if bar is not None:
+            bar.update(n * p.dt)
+            bar.set_postfix_str(f"v_shear={state.plate[V_PLATE]:.3g}, {(state.step - steps_at_start) / max(elapsed, 1e-9):.0f} steps/s")
+        if ckpt_steps and state.step - last_ckpt >= ckpt_steps and state.step < p.n_steps:
+            save_checkpoint(checkpoint, p, model, state, rec, start, wall_time=rec.wall_time + elapsed)
+            last_ckpt = state.step
+    if bar is not None:
+        bar.close()
+    elapsed = time.perf_counter() - t_wall
+    rec.wall_time += elapsed
+    steps_done = state.step - steps_at_start
+    speed = steps_done / elapsed if elapsed > 0 and steps_done > 0 else float("nan")
+    write_run(out, p, model, state, rec, start, steps_per_second=speed)
+    if os.path.exists(checkpoint):
+        os.remove(checkpoint)
+    say(f"wrote {out}: {steps_done} steps in {elapsed:.1f} s ({speed:.0f} steps/s, "
+        f"{speed * p.n_grains:.3g} grain-steps/s), final v_shear = {state.plate[V_PLATE]:.4g}")
+    return out
+
+
+def _snapshots(p: Params, state: State, rec: Record, t: float) -> None:
+    """Save positions at the first sample at or after each requested snapshot time."""
+    for ts in p.snapshot_times:
+        if ts not in rec.snapshot_time and t >= ts - 0.5 * p.dt:
+            rec.snapshot_time.append(float(ts))
+            rec.snapshot_position.append(state.position.copy())
