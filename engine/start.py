@@ -14,6 +14,7 @@ from .state import Model, State
 
 # relaxation stage 1 ends when no overlap is deeper than this (d)
 CAGE_SAFE_OVERLAP = 0.02
+STAGE1_MAX_ITER = 10000
 # after reaching overlap_tol, relax on towards this for at most this many more iterations (cheap below jamming)
 OVERLAP_AIM = 1e-4
 EXTRA_RELAX_ITER = 20000
@@ -44,7 +45,7 @@ def initial_state(p: Params) -> tuple[Model, State, StartInfo]:
     relax = lambda lo, hi, tol, n_iter: fire_relax(position, beads, p.lx, p.ly, lo, hi, True, model.radius,
                                                    model.bead_radius, p.skin, tol, n_iter)
     iterations, worst = relax(z_lo - model.radius, z_hi + model.radius, max(CAGE_SAFE_OVERLAP, p.overlap_tol),
-                              p.relax_max_iter // 2)
+                              min(p.relax_max_iter // 2, STAGE1_MAX_ITER))
     more, worst = relax(p.wall_lo, p.wall_hi, p.overlap_tol, p.relax_max_iter - iterations)
     iterations += more
     if worst < p.overlap_tol and OVERLAP_AIM < p.overlap_tol:

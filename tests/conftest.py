@@ -1,0 +1,47 @@
+"""Small systems built directly from Model and State, without plates or walls unless asked."""
+import numpy as np
+import pytest
+
+from engine.geometry import Plates, no_plates
+from engine.integrate import advance, setup
+from engine.state import Model, State
+
+
+def free_model(lx=10.0, ly=10.0, dt=1e-5, k_n=2e5, gamma_n=50.0, k_t=5.7e4, mu=0.1, skin=0.3,
+               plates=None, walls=False, wall_lo=-1.0, wall_hi=9.0, plate_mass=300.0, force=0.0):
+    return Model(lx=lx, ly=ly, wall_lo=wall_lo, wall_hi=wall_hi, walls=walls, k_n=k_n, gamma_n=gamma_n,
+                 k_t=k_t, mu=mu, dt=dt, skin=skin, plate_mass=plate_mass, applied_force=force,
+                 plates=plates if plates is not None else no_plates())
+
+
+def make_state(model, position, velocity=None, omega=None):
+    s = State.at_rest(np.array(position, dtype=float), model)
+    if velocity is not None:
+        s.velocity[:] = velocity
+    if omega is not None:
+        s.omega[:] = omega
+    setup(model, s)
+    return s
+
+
+def overlap(state, i=0, j=1, lx=10.0):
+    d = state.position[i] - state.position[j]
+    d[0] -= lx * np.round(d[0] / lx)
+    return 1.0 - np.linalg.norm(d)
+
+
+@pytest.fixture
+def step_until_separated():
+    """Advance one step at a time through a two-grain collision; return (contact_steps, state)."""
+    def run(model, state, max_steps=100000):
+        touching = 0
+        started = False
+        for _ in range(max_steps):
+            advance(model, state, 1)
+            if overlap(state, lx=model.lx) > 0:
+                started = True
+                touching += 1
+            elif started:
+                return touching, state
+        raise AssertionError("collision did not end")
+    return run

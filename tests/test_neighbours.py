@@ -1,0 +1,77 @@
+"""Neighbour lists against brute force, and shear history carried across rebuilds."""
+import numpy as np
+import pytest
+
+from conftest import free_model, make_state
+from engine.integrate import advance
+from engine.neighbours import build_lists, carry_history
+
+
+def _brute_pairs(pos, beads, lx, ly, cutoff):
+    gg, gb = set(), set()
+    for i in range(len(pos)):
+        d = pos[i] - pos
+        d[:, 0] -= lx * np.round(d[:, 0] / lx)
+        d[:, 1] -= ly * np.round(d[:, 1] / ly)
+        for j in np.nonzero(np.linalg.norm(d, axis=1) < cutoff)[0]:
+            if j > i:
+                gg.add((i, int(j)))
+        d = pos[i] - beads
+        d[:, 0] -= lx * np.round(d[:, 0] / lx)
+        d[:, 1] -= ly * np.round(d[:, 1] / ly)
+        for b in np.nonzero(np.linalg.norm(d, axis=1) < cutoff)[0]:
+            gb.add((i, int(b)))
+    return gg, gb
+
+
+def _as_set(start, partner):
+    return {(i, int(partner[k])) for i in range(len(start) - 1) for k in range(start[i], start[i + 1])}
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_cell_lists_match_brute_force(seed):
+    rng = np.random.default_rng(seed)
+    lx, ly, z_lo, z_hi, cutoff = 7.3, 5.9, -1.0, 6.0, 1.3
+    pos = rng.uniform([0, 0, z_lo - 0.5], [lx, ly, z_hi + 0.5], (300, 3))   # some outside the z grid
+    beads = rng.uniform([0, 0, z_lo], [lx, ly, z_lo + 1.0], (80, 3))
+    gg_start, gg_j, gb_start, gb_b = build_lists(pos, beads, lx, ly, z_lo, z_hi, cutoff)
+    gg, gb = _brute_pairs(pos, beads, lx, ly, cutoff)
+    assert _as_set(gg_start, gg_j) == gg
+    assert _as_set(gb_start, gb_b) == gb
+    assert len(gg_j) == len(gg) and len(gb_b) == len(gb)     # each pair once
+
+
+def test_carry_history_keeps_surviving_pairs_only():
+    old_start = np.array([0, 2, 3, 3])
+    old_j = np.array([1, 2, 2])
+    old_shear = np.array([[1.0, 0, 0], [2.0, 0, 0], [3.0, 0, 0]])
+    new_start = np.array([0, 1, 2, 2])
+    new_j = np.array([2, 2])          # pair (0, 1) gone, (0, 2) and (1, 2) survive
+    new = carry_history(old_start, old_j, old_shear, new_start, new_j)
+    np.testing.assert_array_equal(new[:, 0], [2.0, 3.0])
+
+
+def test_contact_keeps_history_across_rebuilds():
+    """An oblique collision of a pair drifting fast along x: with a tiny skin the lists are
+    rebuilt many times during the contact, yet the outcome is bit for bit that of a run with
+    no rebuild, which it could not be if a rebuild lost the shear history."""
+    def collide(skin):
+        model = free_model(lx=40.0, ly=10.0, dt=1e-5, skin=skin)
+        drift = 60.0
+        state = make_state(model, [[4.0, 5.0, 5.0], [4.99, 5.1, 5.0]],
+                           velocity=[[drift + 0.5, 0.0, 0], [drift - 0.5, 0.0, 0]], omega=[[0, 0, 30.0], [0, 0, 0]])
+        # the grains overlap slightly from the start (the contact starts at once)
+        rebuilds_during_contact = 0
+        for _ in range(1000):
+            before = state.n_rebuilds
+            advance(model, state, 1)
+            if state.gg_start[-1] and np.any(state.gg_shear != 0):
+                rebuilds_during_contact += state.n_rebuilds - before
+        return state, rebuilds_during_contact
+
+    tight, n_tight = collide(skin=0.02)
+    loose, n_loose = collide(skin=5.0)
+    assert n_tight > 10 and n_loose == 0
+    assert loose.omega[1, 2] != 0.0          # only friction (the history) spins grain 1
+    np.testing.assert_array_equal(tight.velocity, loose.velocity)
+    np.testing.assert_array_equal(tight.omega, loose.omega)

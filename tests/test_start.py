@@ -1,0 +1,39 @@
+"""Initial states: the right number of grains, relaxed below the overlap tolerance."""
+import numpy as np
+import pytest
+
+from engine.observables import contact_stats, mean_psi6
+from engine.params import Params
+from engine.start import PackingError, initial_state
+
+SMALL = dict(lx=6.0, ly=6.0, lz=6.0)
+
+
+@pytest.mark.parametrize("start", ["disordered", "ordered"])
+def test_start_is_relaxed_and_has_n_grains(start):
+    p = Params(phi=0.6, start=start, **SMALL).validate()
+    model, state, info = initial_state(p)
+    assert state.n_grains == round(0.6 * 6 ** 3 / (np.pi / 6)) == p.n_grains
+    assert model.plates.n_bottom == model.plates.n_top == round(0.6 * 36 / (np.pi / 4))
+    worst, *_ = contact_stats(state.position, state.bead_position, state.gg_start, state.gg_j, state.gb_start,
+                              state.gb_b, p.lx, p.ly, p.wall_lo, p.wall_hi, True, 0.5, 0.5)
+    assert worst == pytest.approx(info.relax_max_overlap)
+    assert worst < p.overlap_tol
+    assert np.all(state.velocity == 0) and np.all(state.omega == 0)
+    assert np.all((state.position[:, 2] > p.wall_lo + 0.5 - p.overlap_tol)
+                  & (state.position[:, 2] < p.wall_hi - 0.5 + p.overlap_tol))
+    assert np.all((state.position[:, :2] >= 0) & (state.position[:, :2] < [p.lx, p.ly]))
+
+
+def test_ordered_start_is_layered_crystal_and_disordered_is_not():
+    p = Params(phi=0.58, **SMALL)
+    _, ordered, _ = initial_state(Params(**{**p.__dict__, "start": "ordered"}))
+    _, disordered, _ = initial_state(p)
+    assert mean_psi6(ordered.position, p.lx, p.ly) > 0.9
+    assert mean_psi6(disordered.position, p.lx, p.ly) < 0.7
+
+
+def test_unpackable_phi_stops_with_a_clear_error():
+    p = Params(phi=0.72, relax_max_iter=2000, **SMALL)
+    with pytest.raises(PackingError, match=r"phi = 0.72.*largest overlap .* above overlap_tol = 0.01"):
+        initial_state(p)
