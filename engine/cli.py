@@ -45,6 +45,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--checkpoint", default=None,
                      help="checkpoint file (default: OUT.checkpoint.npz); an existing one for the same run is resumed")
     run.add_argument("--quiet", action="store_true", help="no progress bar or messages")
+    run.add_argument("--record-failure", action="store_true",
+                     help="if the start cannot be packed, write OUT with status='unpackable' and exit 0 "
+                          "(for sweeps: the merge reports the cell)")
     _add_param_options(run)
     return parser
 
@@ -63,5 +66,9 @@ def main(argv=None) -> int:
             run(p, args.out, checkpoint=args.checkpoint, quiet=args.quiet, log=log)
         except PackingError as e:
             print(f"error: {e}", file=sys.stderr)
+            if args.record_failure:
+                from .output import write_failure
+                write_failure(args.out, p, "unpackable", str(e))
+                return 0
             return 3
     return 0

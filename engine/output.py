@@ -110,6 +110,16 @@ def write_run(path: str, p: Params, model: Model, state: State, rec, start, step
     _replace_atomically(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4"))
 
 
+def write_failure(path: str, p: Params, status: str, message: str) -> None:
+    """A run that could not be done, as a file: the merge reports it instead of stopping."""
+    attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in p.as_attrs().items()}
+    attrs["snapshot_times"] = np.asarray(p.snapshot_times, float)
+    attrs.update({"status": status, "message": message, "n_grains": p.n_grains, "phi_prime": p.phi_prime,
+                  "engine_version": __version__, "source_revision": source_revision()})
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    _replace_atomically(path, lambda tmp: xr.Dataset(attrs=attrs).to_netcdf(tmp, engine="netcdf4"))
+
+
 # ----- checkpoints ---------------------------------------------------------------
 
 def _params_key(p: Params) -> str:

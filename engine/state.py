@@ -77,10 +77,6 @@ class State:
     def n_grains(self) -> int:
         return self.position.shape[0]
 
-    @property
-    def time_steps(self) -> int:
-        return self.step
-
     def to_arrays(self) -> dict:
         return {f.name: np.asarray(getattr(self, f.name)) for f in dataclasses.fields(self)}
 
