@@ -1,0 +1,29 @@
+# Sweep over (phi, F, seed[, start]) of the sheared granular suspension: runs, tables, fits, figures.
+# Usage (README.md): `snakemake --cores all`; `--configfile config/paper.yaml` for the study's grid.
+from snakemake.utils import min_version, validate
+
+min_version("8.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+report: "workflow/report/workflow.rst"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/analyse.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    input:
+        "results/tables/runs.nc",
+        "results/tables/viscosity.csv",
+        "results/fits/fits.json",
+        "results/fits/fits.csv",
+        FIGURES,

@@ -1,0 +1,33 @@
+# The small default sweep: an 8 x 8 x 8 box and short runs, on 2 cores in minutes.
+# It shows flowing and jammed cells and the protocol dependence of an ordered start;
+# config/paper.yaml is the study's grid. Every key: workflow/schemas/config.schema.yaml.
+grid:
+  phi: [0.58, 0.62, 0.65, 0.68]
+  force: [1000, 4000, 16000, 40000]
+  seeds: [1, 2]
+  ordered_starts:
+    phi: [0.65, 0.68]
+    force: [1000, 40000]
+engine:
+  lx: 8
+  ly: 8
+  lz: 8
+  t_max: 10
+  sample_every: 0.05
+  profile_every: 1.0
+  snapshot_times: [0, 5, 10]
+  checkpoint_every: 2.5
+regimes:
+  jam_velocity: 0.05
+  order_psi6: 0.7
+  final_window: 0.5
+  smooth: 5
+fits:
+  bagnold_max_force: 16000
+  phi_min: 0.55
+  phi_max: 0.7
+  bootstrap: 200
+figures:
+  timeseries: {force: 40000, phi: [0.58, 0.65, 0.68]}
+  sections: {phi: 0.68, force: 40000, seed: 1, start: ordered}
+  phi_scan_force: 40000

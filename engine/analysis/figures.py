@@ -1,0 +1,210 @@
+"""The study's figures, drawn from the merged tables (and, for the sections, one run file).
+
+Each function takes data already loaded and a path stem; it writes stem.png and stem.pdf.
+"""
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import xarray as xr  # noqa: E402
+from matplotlib.collections import EllipseCollection  # noqa: E402
+
+from .regimes import DISORDERED, JAMMED, ORDERED  # noqa: E402
+
+plt.rcParams.update({"font.size": 10, "axes.labelsize": 11, "legend.fontsize": 8, "figure.dpi": 120,
+                     "savefig.bbox": "tight"})
+REGIME_STYLE = {DISORDERED: dict(marker="o", color="tab:blue", label="disordered flow"),
+                ORDERED: dict(marker="*", color="tab:orange", label="ordered flow", markersize=10),
+                JAMMED: dict(marker="x", color="tab:red", label="jammed"),
+                "failed": dict(marker=".", color="0.6", label="could not be prepared")}
+ETA_LABEL = r"$\eta = F/\langle v_{shear}\rangle$  [$m\,d^{-1}t^{-1}$]"
+F_LABEL = r"$F$  [$m\,d\,t^{-2}$]"
+
+
+def _save(fig, stem: str) -> None:
+    fig.savefig(f"{stem}.png", dpi=150)
+    fig.savefig(f"{stem}.pdf")
+    plt.close(fig)
+
+
+def _note(ax, text):
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=9, color="0.3", wrap=True)
+
+
+def _nearest(values, target):
+    values = np.asarray(values, float)
+    return float(values[np.argmin(np.abs(values - target))])
+
+
+def fig_vshear(runs: xr.Dataset, force: float, phis: list[float], stem: str, start: str = "disordered") -> None:
+    """Fig. 1: v_shear(t) at one F for three phi, every seed."""
+    f = _nearest(runs.force.values, force)
+    fig, axes = plt.subplots(len(phis), 1, figsize=(6, 2.2 * len(phis)), sharex=True, squeeze=False)
+    for ax, phi in zip(axes[:, 0], phis):
+        ph = _nearest(runs.phi.values, phi)
+        sel = runs.sel(start=start, force=f, phi=ph)
+        codes = sel.regime_code.values
+        for k, seed in enumerate(sel.seed.values):
+            v = sel.v_shear.sel(seed=seed)
+            if np.all(np.isnan(v)):
+                continue
+            ax.plot(sel.time, v, lw=0.8, label=f"seed {int(seed)}")
+        names = {-1: "failed", 0: DISORDERED, 1: ORDERED, 2: JAMMED}
+        tally = ", ".join(sorted({names[int(c)] for c in codes}))
+        ax.set_title(rf"$\phi$ = {ph:.3f}, F = {f:g}: {tally}", fontsize=9)
+        ax.set_ylabel(r"$v_{shear}$ [$d/t$]")
+        ax.axhline(0, color="0.7", lw=0.5)
+    axes[-1, 0].set_xlabel(r"$t$ [$t$]")
+    axes[0, 0].legend(loc="best", ncol=3)
+    _save(fig, stem)
+
+
+def _circles(ax, x, y, color):
+    ax.add_collection(EllipseCollection(np.ones_like(x), np.ones_like(x), np.zeros_like(x), units="xy",
+                                        offsets=np.column_stack([x, y]), offset_transform=ax.transData,
+                                        facecolors=color, edgecolors="k", linewidths=0.3))
+
+
+def fig_sections(run: xr.Dataset, stem: str) -> None:
+    """Fig. 2: ZX (|y - ly/2| < 1/2) and YX (|z - lz/2| < 1/2) sections at each snapshot time."""
+    times = run.snapshot_time.values
+    lx, ly, lz = run.attrs["lx"], run.attrs["ly"], run.attrs["lz"]
+    fig, axes = plt.subplots(2, max(1, len(times)), figsize=(4.2 * max(1, len(times)), 6.5), squeeze=False)
+    if len(times) == 0:
+        _note(axes[0, 0], "this run saved no snapshot")
+    for k, t in enumerate(times):
+        pos = run.snapshot_position.isel(snapshot_time=k).values
+        zx = np.abs(pos[:, 1] - ly / 2) < 0.5
+        yx = np.abs(pos[:, 2] - lz / 2) < 0.5
+        ax = axes[0, k]
+        _circles(ax, pos[zx, 0], pos[zx, 2], "tab:blue")
+        ax.set(xlim=(0, lx), ylim=(run.attrs["wall_lo"], run.attrs["wall_hi"]), aspect="equal",
+               xlabel=r"$x$ [$d$]", ylabel=r"$z$ [$d$]", title=f"ZX section, t = {t:g}")
+        ax = axes[1, k]
+        _circles(ax, pos[yx, 0], pos[yx, 1], "tab:green")
+        ax.set(xlim=(0, lx), ylim=(0, ly), aspect="equal", xlabel=r"$x$ [$d$]", ylabel=r"$y$ [$d$]",
+               title=f"YX section, t = {t:g}")
+    fig.suptitle(rf"$\phi$ = {run.attrs['phi']:g}, F = {run.attrs['force']:g}, seed {run.attrs['seed']}, "
+                 f"{run.attrs['start']} start", fontsize=10)
+    _save(fig, stem)
+
+
+def _power_line(ax, x, c, alpha, **kw):
+    x = np.array([min(x), max(x)], float)
+    ax.plot(x, np.exp(c) * x ** alpha, **kw)
+
+
+def fig_eta_force(cells: pd.DataFrame, fits: dict, stem: str) -> None:
+    """Fig. 3: eta(F) for several phi in disordered flow with the fitted power laws; inset ordered flow."""
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    dis = cells[(cells.start == "disordered") & (cells.regime == DISORDERED)]
+    alpha = {round(b["phi"], 6): b for b in fits["bagnold"]}
+    colors = plt.cm.viridis(np.linspace(0, 0.9, max(1, dis.phi.nunique())))
+    for color, (phi, g) in zip(colors, dis.groupby("phi")):
+        g = g.sort_values("force")
+        b = alpha.get(round(phi, 6), {})
+        lab = rf"$\phi$ = {phi:.3f}" + (rf", $\alpha$ = {b['alpha']:.2f} ± {b['alpha_err']:.2f}" if b.get("status") == "ok" else "")
+        ax.errorbar(g.force, g.eta_mean, yerr=g.eta_sem.fillna(0), fmt="o", color=color, label=lab, ms=4, capsize=2)
+        if b.get("status") == "ok":
+            sel = g[g.force <= fits["bagnold_max_force"]]
+            _power_line(ax, sel.force, np.log(sel.eta_mean).mean() - b["alpha"] * np.log(sel.force).mean(),
+                        b["alpha"], color=color, lw=0.8)
+    ax.set(xscale="log", yscale="log", xlabel=F_LABEL, ylabel=ETA_LABEL, title="Disordered flow")
+    if len(dis) == 0:
+        _note(ax, "no cell flowed disordered")
+    ax.legend(loc="best")
+    ins = ax.inset_axes([0.62, 0.08, 0.34, 0.3])
+    order = cells[cells.regime == ORDERED]
+    if len(order):
+        for phi, g in order.groupby("phi"):
+            g = g.sort_values("force")
+            ins.plot(g.force, g.eta_mean, "*-", ms=5, label=f"{phi:.3f}")
+        ins.set(xscale="log", yscale="log")
+        ins.set_title("ordered flow", fontsize=7)
+    else:
+        _note(ins, "no run\nordered")
+        ins.set_xticks([])
+        ins.set_yticks([])
+    ins.tick_params(labelsize=6)
+    _save(fig, stem)
+
+
+def fig_collapse(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
+    """Fig. 4: eta / A(F) against phi_c(F) - phi for every F; inset phi_c(F)."""
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    if divergence.get("status") != "ok":
+        _note(ax, "no divergence fit:\n" + divergence.get("status", ""))
+        _save(fig, stem)
+        return
+    b = divergence["b"]
+    dis = cells[(cells.start == "disordered") & (cells.regime == DISORDERED)]
+    gaps = []
+    for c in divergence["phi_c"]:
+        g = dis[np.isclose(dis.force, c["force"])]
+        gap = c["phi_c"] - g.phi
+        gaps.extend(gap)
+        ax.errorbar(gap, g.eta_mean / c["A"], yerr=g.eta_sem.fillna(0) / c["A"], fmt="o", ms=4, capsize=2,
+                    label=f"F = {c['force']:g}")
+    gaps = np.array([x for x in gaps if x > 0])
+    if len(gaps):
+        x = np.geomspace(gaps.min(), gaps.max(), 20)
+        ax.plot(x, x ** -b, "k--", lw=1, label=rf"$(\phi_c-\phi)^{{-b}}$, b = {b:.2f} ± {divergence['b_err']:.2f}")
+    ax.set(xscale="log", yscale="log", xlabel=r"$\phi_c(F) - \phi$", ylabel=r"$\eta / A(F)$",
+           title="Divergence of the viscosity")
+    ax.legend(loc="lower left")
+    ins = ax.inset_axes([0.62, 0.6, 0.34, 0.34])
+    pc = pd.DataFrame(divergence["phi_c"])
+    ins.errorbar(pc.force, pc.phi_c, yerr=pc.phi_c_err, fmt="s-", ms=3, capsize=2)
+    ins.set_xscale("log")
+    ins.set_xlabel("F", fontsize=7)
+    ins.set_ylabel(r"$\phi_c$", fontsize=7)
+    ins.tick_params(labelsize=6)
+    _save(fig, stem)
+
+
+def fig_eta_sk_phi(cells: pd.DataFrame, force: float, stem: str) -> None:
+    """Fig. 5 (left): eta and S_k against 1/phi at one F, by regime and start."""
+    f = _nearest(cells.force.unique(), force)
+    sel = cells[np.isclose(cells.force, f)]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(5.5, 5.5), sharex=True)
+    for (start, regime), g in sel.groupby(["start", "regime"]):
+        st = dict(REGIME_STYLE.get(regime, REGIME_STYLE["failed"]))
+        st["label"] = f"{st['label']} ({start} start)"
+        fill = "none" if start == "ordered" else st["color"]
+        finite = np.isfinite(g.eta_mean)
+        a1.errorbar(1 / g.phi[finite], g.eta_mean[finite], yerr=g.eta_sem[finite].fillna(0), ls="none",
+                    mfc=fill, capsize=2, **st)
+        a2.plot(1 / g.phi, g.S_k_after, ls="none", mfc=fill, **st)
+    a1.set(yscale="log", ylabel=ETA_LABEL, title=f"F = {f:g}")
+    a2.set(xlabel=r"$1/\phi$", ylabel=r"$\langle S_k\rangle$, $k = 2\pi/d$ (stationary window)")
+    a1.legend(loc="best")
+    if not (cells.regime == ORDERED).any():
+        a2.text(0.02, 0.92, "no run of this grid ordered", transform=a2.transAxes, fontsize=8, color="0.3")
+    _save(fig, stem)
+
+
+def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
+    """Fig. 5 (right): regimes in the (1/phi, F) plane with the fitted 1/phi_c(F)."""
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    seen = set()
+    for (start, regime), g in cells.groupby(["start", "regime"]):
+        st = dict(REGIME_STYLE.get(regime, REGIME_STYLE["failed"]))
+        label = f"{st.pop('label')} ({start} start)"
+        fill = "none" if start == "ordered" else st["color"]
+        dx = 1.003 if start == "ordered" else 1.0       # ordered starts drawn just beside
+        ax.plot(dx / g.phi, g.force, ls="none", mfc=fill, label=label if label not in seen else None, **st)
+        seen.add(label)
+    if divergence.get("status") == "ok":
+        pc = pd.DataFrame(divergence["phi_c"]).sort_values("force")
+        ax.plot(1 / pc.phi_c, pc.force, "k--", lw=1, label=r"fitted $1/\phi_c(F)$")
+    ax.set(yscale="log", xlabel=r"$1/\phi$", ylabel=F_LABEL, title="Flow diagram")
+    if not (cells.regime == ORDERED).any():
+        ax.text(0.02, 0.02, "no run of this grid ordered", transform=ax.transAxes, fontsize=8, color="0.3")
+    ax.legend(loc="upper right", fontsize=7)
+    _save(fig, stem)

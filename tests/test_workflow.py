@@ -1,0 +1,105 @@
+"""The Snakemake workflow: lint, dry runs of the shipped configs, a bad config, and one real
+end-to-end run of a tiny config that must produce every table, figure and the report."""
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+@pytest.fixture
+def workdir(tmp_path):
+    """A copy of the workflow (not of results/), so tests never touch the user's results."""
+    for item in ["Snakefile", "workflow", "config"]:
+        src = ROOT / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
+    shutil.copy(ROOT / "tests" / "config" / "tiny.yaml", tmp_path / "config" / "tiny.yaml")
+    return tmp_path
+
+
+def _smk(workdir, *args, timeout=600):
+    return subprocess.run([*SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True, timeout=timeout)
+
+
+def _planned(stdout):
+    """Job counts from a dry run's 'Job stats' table."""
+    counts = {}
+    for line in stdout.splitlines():
+        m = re.match(r"^(\w+)\s+(\d+)$", line.strip())
+        if m:
+            counts[m.group(1)] = int(m.group(2))
+    return counts
+
+
+def test_lint_is_clean(workdir):
+    r = _smk(workdir, "--lint")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "Congratulations" in r.stdout + r.stderr or not re.search(r"Lints for", r.stdout + r.stderr)
+
+
+@pytest.mark.parametrize("configfile", ["config/config.yaml", "config/paper.yaml", "config/tiny.yaml"])
+def test_dry_run_plans_every_cell(workdir, configfile):
+    cfg = yaml.safe_load((workdir / configfile).read_text())
+    g = cfg["grid"]
+    o = g.get("ordered_starts", {})
+    expected = len(g["seeds"]) * (len(g["phi"]) * len(g["force"]) + len(o.get("phi", [])) * len(o.get("force", [])))
+    r = _smk(workdir, "-n", "--configfile", configfile)
+    assert r.returncode == 0, r.stderr
+    counts = _planned(r.stdout)
+    assert counts["simulate"] == expected
+    assert counts["merge"] == counts["fit"] == 1 and counts["total"] == expected + 9
+
+
+def test_paper_grid_size():
+    """The study's grid as configured: 14 phi x 5 F x 10 seeds, plus ordered starts."""
+    cfg = yaml.safe_load((ROOT / "config" / "paper.yaml").read_text())
+    assert cfg["engine"]["lx"] == cfg["engine"]["ly"] == 16 and cfg["engine"]["lz"] == 8
+    assert cfg["engine"]["t_max"] == 8000 and len(cfg["grid"]["seeds"]) == 10
+    assert {4e4, 1e5} <= set(cfg["grid"]["force"]) and max(cfg["grid"]["force"]) / min(cfg["grid"]["force"]) >= 100
+
+
+@pytest.mark.parametrize("edit, word", [
+    (lambda c: c["engine"].update(no_such_key=1), "no_such_key"),
+    (lambda c: c["grid"].update(phi=[0.8]), "0.8"),
+    (lambda c: c["engine"].update(dt=0.01), "0.01"),
+])
+def test_bad_config_stops_before_any_job(workdir, edit, word):
+    cfg = yaml.safe_load((workdir / "config" / "tiny.yaml").read_text())
+    edit(cfg)
+    (workdir / "config" / "bad.yaml").write_text(yaml.safe_dump(cfg))
+    r = _smk(workdir, "--cores", "1", "--configfile", "config/bad.yaml")
+    assert r.returncode != 0
+    assert word in r.stdout + r.stderr
+    assert not (workdir / "results").exists()
+
+
+def test_end_to_end_tiny_config(workdir):
+    r = _smk(workdir, "--cores", "2", "--configfile", "config/tiny.yaml", timeout=900)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    res = workdir / "results"
+    cells = pd.read_csv(res / "tables" / "viscosity.csv")
+    assert len(cells) == 3 * 2 + 1 and cells.n_ok.sum() == 14
+    assert set(cells.regime) <= {"disordered", "ordered", "jammed"}
+    assert (cells.eta_mean[cells.regime != "jammed"] > 0).all()
+    fits = json.loads((res / "fits" / "fits.json").read_text())
+    assert {"bagnold", "divergence", "ordered"} <= set(fits)
+    for name in ["fig1_vshear", "fig2_sections", "fig3_eta_force", "fig4_collapse", "fig5_eta_sk_phi",
+                 "fig5_flow_diagram"]:
+        for ext in ["png", "pdf"]:
+            assert (res / "figures" / f"{name}.{ext}").stat().st_size > 1000, name
+    # figures again from the tables: nothing is simulated
+    r = _smk(workdir, "-n", "--configfile", "config/tiny.yaml", "--forcerun", "merge")
+    counts = _planned(r.stdout)
+    assert "simulate" not in counts and counts["merge"] == 1
+    # the report
+    r = _smk(workdir, "--configfile", "config/tiny.yaml", "--report", "report.html")
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert (workdir / "report.html").stat().st_size > 10000

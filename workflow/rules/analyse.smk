@@ -1,0 +1,36 @@
+# Merge runs into tables, classify regimes, fit power laws. Cheap: run on the submitting node.
+
+
+localrules:
+    merge,
+    fit,
+
+
+rule merge:
+    input:
+        run_files(),
+    output:
+        runs="results/tables/runs.nc",
+        run_table="results/tables/runs.csv",
+        cells=report("results/tables/viscosity.csv", caption="../report/viscosity.rst", category="Tables"),
+    log:
+        "results/logs/merge.log",
+    params:
+        cells=grid_cells(),
+        regimes=config["regimes"],
+    script:
+        "../scripts/merge.py"
+
+
+rule fit:
+    input:
+        run_table="results/tables/runs.csv",
+    output:
+        json="results/fits/fits.json",
+        table=report("results/fits/fits.csv", caption="../report/fits.rst", category="Tables"),
+    log:
+        "results/logs/fit.log",
+    params:
+        fits=config["fits"],
+    script:
+        "../scripts/fit.py"

@@ -1,0 +1,115 @@
+# The study's figures, from the tables (Fig. 2 from the one run it shows). No rule here simulates.
+
+
+localrules:
+    fig_vshear,
+    fig_sections,
+    fig_eta_force,
+    fig_collapse,
+    fig_eta_sk_phi,
+    fig_flow_diagram,
+
+
+FIG = "results/figures/{name}.{ext}"
+FIGURE_NAMES = ["fig1_vshear", "fig2_sections", "fig3_eta_force", "fig4_collapse", "fig5_eta_sk_phi",
+                "fig5_flow_diagram"]
+FIGURES = expand(FIG, name=FIGURE_NAMES, ext=["png", "pdf"])
+
+
+def figure_outputs(name, caption):
+    return dict(
+        png=report(f"results/figures/{name}.png", caption=f"../report/{caption}", category="Figures"),
+        pdf=f"results/figures/{name}.pdf",
+    )
+
+
+def sections_run():
+    s = config["figures"]["sections"]
+    return RUN_PATTERN.format(start=s["start"], phi=fmt_phi(s["phi"]), force=fmt_force(s["force"]), seed=s["seed"])
+
+
+rule fig_vshear:
+    input:
+        runs="results/tables/runs.nc",
+    output:
+        **figure_outputs("fig1_vshear", "fig1.rst"),
+    log:
+        "results/logs/figures/fig1_vshear.log",
+    params:
+        figure="vshear",
+        options=config["figures"]["timeseries"],
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_sections:
+    input:
+        run=sections_run(),
+    output:
+        **figure_outputs("fig2_sections", "fig2.rst"),
+    log:
+        "results/logs/figures/fig2_sections.log",
+    params:
+        figure="sections",
+        options={},
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_eta_force:
+    input:
+        cells="results/tables/viscosity.csv",
+        fits="results/fits/fits.json",
+    output:
+        **figure_outputs("fig3_eta_force", "fig3.rst"),
+    log:
+        "results/logs/figures/fig3_eta_force.log",
+    params:
+        figure="eta_force",
+        options={},
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_collapse:
+    input:
+        cells="results/tables/viscosity.csv",
+        fits="results/fits/fits.json",
+    output:
+        **figure_outputs("fig4_collapse", "fig4.rst"),
+    log:
+        "results/logs/figures/fig4_collapse.log",
+    params:
+        figure="collapse",
+        options={},
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_eta_sk_phi:
+    input:
+        cells="results/tables/viscosity.csv",
+    output:
+        **figure_outputs("fig5_eta_sk_phi", "fig5a.rst"),
+    log:
+        "results/logs/figures/fig5_eta_sk_phi.log",
+    params:
+        figure="eta_sk_phi",
+        options={"force": config["figures"]["phi_scan_force"]},
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_flow_diagram:
+    input:
+        cells="results/tables/viscosity.csv",
+        fits="results/fits/fits.json",
+    output:
+        **figure_outputs("fig5_flow_diagram", "fig5b.rst"),
+    log:
+        "results/logs/figures/fig5_flow_diagram.log",
+    params:
+        figure="flow_diagram",
+        options={},
+    script:
+        "../scripts/figure.py"

@@ -1,0 +1,24 @@
+"""Snakemake script: merge the run files into runs.nc, runs.csv and viscosity.csv."""
+import sys
+
+from engine.analysis.merge import merge_runs
+from engine.analysis.regimes import Thresholds
+
+
+def main(cells, paths, regimes, out_runs, out_run_table, out_cells):
+    th = Thresholds.from_config(regimes)
+    ds, runs, table = merge_runs(cells, paths, th)
+    ds.to_netcdf(out_runs, engine="netcdf4")
+    runs.to_csv(out_run_table, index=False)
+    table.to_csv(out_cells, index=False)
+    bad = runs[runs.status != "ok"]
+    print(f"merged {len(runs)} runs: {len(runs) - len(bad)} ok, {len(bad)} not", file=sys.stderr)
+    for r in bad.itertuples():
+        print(f"  {r.path}: {r.status}: {r.message}", file=sys.stderr)
+    print(table[["start", "phi", "force", "regime", "eta_mean", "eta_sem"]].to_string(), file=sys.stderr)
+
+
+if __name__ == "__main__" and "snakemake" in globals():
+    sys.stderr = open(snakemake.log[0], "w")
+    main(snakemake.params.cells, list(snakemake.input), snakemake.params.regimes,
+         snakemake.output.runs, snakemake.output.run_table, snakemake.output.cells)
