@@ -1,4 +1,6 @@
-# The small default sweep: an 8 x 8 x 8 box and short runs, on 2 cores in minutes.
+# The small default sweep: an 8 x 7 x 8 box (ly = 7 holds 8 close-packed rows, so the
+# ordered start is a true crystal) and short runs, on 2 cores in minutes. F is the force on
+# this box's plate: the shear stress F / (lx ly) is 256/56 = 4.6 times the study's box at equal F.
 # It shows flowing and jammed cells and the protocol dependence of an ordered start;
 # config/paper.yaml is the study's grid. Every key: workflow/schemas/config.schema.yaml.
 grid:
@@ -10,7 +12,7 @@ grid:
     force: [1000, 40000]
 engine:
   lx: 8
-  ly: 8
+  ly: 7
   lz: 8
   t_max: 10
   sample_every: 0.05
@@ -28,6 +30,6 @@ fits:
   phi_max: 0.7
   bootstrap: 200
 figures:
-  timeseries: {force: 40000, phi: [0.58, 0.65, 0.68]}
+  timeseries: {force: 4000, phi: [0.58, 0.65, 0.68]}
   sections: {phi: 0.68, force: 40000, seed: 1, start: ordered}
   phi_scan_force: 40000

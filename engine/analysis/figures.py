@@ -60,7 +60,7 @@ def fig_vshear(runs: xr.Dataset, force: float, phis: list[float], stem: str, sta
         ax.set_title(rf"$\phi$ = {ph:.3f}, F = {f:g}: {tally}", fontsize=9)
         ax.set_ylabel(r"$v_{shear}$ [$d/t$]")
         ax.axhline(0, color="0.7", lw=0.5)
-    axes[-1, 0].set_xlabel(r"$t$ [$t$]")
+    axes[-1, 0].set_xlabel(r"$t$  [time unit of MODEL.md]")
     axes[0, 0].legend(loc="best", ncol=3)
     _save(fig, stem)
 
@@ -75,7 +75,8 @@ def fig_sections(run: xr.Dataset, stem: str) -> None:
     """Fig. 2: ZX (|y - ly/2| < 1/2) and YX (|z - lz/2| < 1/2) sections at each snapshot time."""
     times = run.snapshot_time.values
     lx, ly, lz = run.attrs["lx"], run.attrs["ly"], run.attrs["lz"]
-    fig, axes = plt.subplots(2, max(1, len(times)), figsize=(4.2 * max(1, len(times)), 6.5), squeeze=False)
+    fig, axes = plt.subplots(2, max(1, len(times)), figsize=(4.2 * max(1, len(times)), 7.0), squeeze=False,
+                             layout="constrained")
     if len(times) == 0:
         _note(axes[0, 0], "this run saved no snapshot")
     for k, t in enumerate(times):
@@ -206,5 +207,5 @@ def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
     ax.set(yscale="log", xlabel=r"$1/\phi$", ylabel=F_LABEL, title="Flow diagram")
     if not (cells.regime == ORDERED).any():
         ax.text(0.02, 0.02, "no run of this grid ordered", transform=ax.transAxes, fontsize=8, color="0.3")
-    ax.legend(loc="upper right", fontsize=7)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
     _save(fig, stem)

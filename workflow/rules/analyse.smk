@@ -13,6 +13,8 @@ rule merge:
         runs="results/tables/runs.nc",
         run_table="results/tables/runs.csv",
         cells=report("results/tables/viscosity.csv", caption="../report/viscosity.rst", category="Tables"),
+    conda:
+        "../envs/sweep.yaml"
     log:
         "results/logs/merge.log",
     params:
@@ -28,6 +30,8 @@ rule fit:
     output:
         json="results/fits/fits.json",
         table=report("results/fits/fits.csv", caption="../report/fits.rst", category="Tables"),
+    conda:
+        "../envs/sweep.yaml"
     log:
         "results/logs/fit.log",
     params:

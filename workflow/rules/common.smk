@@ -40,11 +40,9 @@ def engine_options(wildcards):
     """The config's engine section as command-line options (validated by the schema)."""
     opts = []
     for key, value in config["engine"].items():
-        flag = "--" + key.replace("_", "-")
-        if isinstance(value, list):
-            opts.append(flag + " " + " ".join(str(v) for v in value))
-        else:
-            opts.append(f"{flag} {value}")
+        flag = "--{}".format(key.replace("_", "-"))
+        values = value if isinstance(value, list) else [value]
+        opts.append(" ".join([flag, *map(str, values)]))
     return " ".join(opts)
 
 
@@ -55,3 +53,22 @@ def run_minutes(wildcards):
     n = float(wildcards.phi) * lx * ly * lz / 0.5236
     steps = e.get("t_max", 10.0) / e.get("dt", 1e-4)
     return int(5 + steps * n / 2e6 / 60)
+
+
+# ----- figures
+FIG = "results/figures/{name}.{ext}"
+FIGURE_NAMES = ["fig1_vshear", "fig2_sections", "fig3_eta_force", "fig4_collapse", "fig5_eta_sk_phi",
+                "fig5_flow_diagram"]
+FIGURES = expand(FIG, name=FIGURE_NAMES, ext=["png", "pdf"])
+
+
+def figure_outputs(name, caption):
+    return dict(
+        png=report(f"results/figures/{name}.png", caption=f"../report/{caption}", category="Figures"),
+        pdf=f"results/figures/{name}.pdf",
+    )
+
+
+def sections_run():
+    s = config["figures"]["sections"]
+    return RUN_PATTERN.format(start=s["start"], phi=fmt_phi(s["phi"]), force=fmt_force(s["force"]), seed=s["seed"])

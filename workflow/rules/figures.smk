@@ -10,29 +10,13 @@ localrules:
     fig_flow_diagram,
 
 
-FIG = "results/figures/{name}.{ext}"
-FIGURE_NAMES = ["fig1_vshear", "fig2_sections", "fig3_eta_force", "fig4_collapse", "fig5_eta_sk_phi",
-                "fig5_flow_diagram"]
-FIGURES = expand(FIG, name=FIGURE_NAMES, ext=["png", "pdf"])
-
-
-def figure_outputs(name, caption):
-    return dict(
-        png=report(f"results/figures/{name}.png", caption=f"../report/{caption}", category="Figures"),
-        pdf=f"results/figures/{name}.pdf",
-    )
-
-
-def sections_run():
-    s = config["figures"]["sections"]
-    return RUN_PATTERN.format(start=s["start"], phi=fmt_phi(s["phi"]), force=fmt_force(s["force"]), seed=s["seed"])
-
-
 rule fig_vshear:
     input:
         runs="results/tables/runs.nc",
     output:
         **figure_outputs("fig1_vshear", "fig1.rst"),
+    conda:
+        "../envs/sweep.yaml"
     log:
         "results/logs/figures/fig1_vshear.log",
     params:
@@ -47,6 +31,8 @@ rule fig_sections:
         run=sections_run(),
     output:
         **figure_outputs("fig2_sections", "fig2.rst"),
+    conda:
+        "../envs/sweep.yaml"
     log:
         "results/logs/figures/fig2_sections.log",
     params:
@@ -62,6 +48,8 @@ rule fig_eta_force:
         fits="results/fits/fits.json",
     output:
         **figure_outputs("fig3_eta_force", "fig3.rst"),
+    conda:
+        "../envs/sweep.yaml"
     log:
         "results/logs/figures/fig3_eta_force.log",
     params:
@@ -77,6 +65,8 @@ rule fig_collapse:
         fits="results/fits/fits.json",
     output:
         **figure_outputs("fig4_collapse", "fig4.rst"),
+    conda:
+        "../envs/sweep.yaml"
     log:
         "results/logs/figures/fig4_collapse.log",
     params:
@@ -91,6 +81,8 @@ rule fig_eta_sk_phi:
         cells="results/tables/viscosity.csv",
     output:
         **figure_outputs("fig5_eta_sk_phi", "fig5a.rst"),
+    conda:
+        "../envs/sweep.yaml"
     log:
         "results/logs/figures/fig5_eta_sk_phi.log",
     params:
@@ -106,6 +98,8 @@ rule fig_flow_diagram:
         fits="results/fits/fits.json",
     output:
         **figure_outputs("fig5_flow_diagram", "fig5b.rst"),
+    conda:
+        "../envs/sweep.yaml"
     log:
         "results/logs/figures/fig5_flow_diagram.log",
     params:

@@ -5,6 +5,8 @@
 rule simulate:
     output:
         RUN_PATTERN,
+    conda:
+        "../envs/sweep.yaml"
     log:
         "results/logs/simulate/{start}/phi{phi}_F{force}_seed{seed}.log",
     params:

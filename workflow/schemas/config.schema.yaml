@@ -52,7 +52,7 @@ properties:
       lx: {type: number, minimum: 3.9, description: "box length along x [d]"}
       ly: {type: number, minimum: 3.9, description: "box length along y [d]"}
       lz: {type: number, minimum: 2, description: "box height [d]"}
-      dt: {type: number, exclusiveMinimum: 0, maximum: 5e-4, description: "time step [t]"}
+      dt: {type: number, exclusiveMinimum: 0, maximum: 0.0005, description: "time step [t]"}
       k_n: {type: number, exclusiveMinimum: 0}
       gamma_n: {type: number, minimum: 0}
       k_t: {type: number, exclusiveMinimum: 0}

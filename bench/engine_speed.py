@@ -1,0 +1,89 @@
+"""Engine speed: grain-steps per second on the study's box, and the cost per step against N.
+
+    python bench/engine_speed.py [--threads 1 2] [--reps 5] [--scaling]
+
+The flowing reference system: 16 x 16 x 8, phi = 0.5, F = 4e4, dt = 1e-4, warmed up
+before timing. Medians of --reps repetitions; the machine is shared and noisy.
+Also prints first-call compile time (cold cache is not forced; see --help) and the
+start-up time of a process with the Numba cache warm.
+"""
+from __future__ import annotations
+
+import argparse
+import resource
+import subprocess
+import sys
+import time
+
+import numba
+import numpy as np
+
+from engine.integrate import advance
+from engine.params import Params
+from engine.start import initial_state
+
+
+def flowing_state(p: Params, warm_steps: int):
+    model, state, _ = initial_state(p.validate())
+    advance(model, state, warm_steps)
+    return model, state
+
+
+def time_steps(model, state, steps: int, reps: int) -> float:
+    """Median seconds per step over reps timed runs of `steps` steps (continuing the run)."""
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        advance(model, state, steps)
+        times.append((time.perf_counter() - t0) / steps)
+    return float(np.median(times))
+
+
+def startup_seconds() -> float:
+    """Wall time of a fresh process that imports the engine and runs 10 steps (cache warm)."""
+    code = ("from engine.params import Params; from engine.start import initial_state; "
+            "from engine.integrate import advance; m, s, _ = initial_state(Params(phi=0.3, lx=4, ly=4, lz=4)); "
+            "advance(m, s, 10)")
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code], check=True)
+    return time.perf_counter() - t0
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--reps", type=int, default=5)
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--scaling", action="store_true", help="also N = 1e3 ... 1e5 (larger boxes, lz = 8)")
+    args = ap.parse_args(argv)
+
+    t0 = time.perf_counter()
+    p = Params(phi=0.5, force=4e4)
+    model, state = flowing_state(p, 10)
+    print(f"first call (import, start, 10 steps; Numba cache as found): {time.perf_counter() - t0:.2f} s")
+    print(f"process start-up with the cache warm: {startup_seconds():.2f} s")
+    advance(model, state, 3000)           # warm-up: a flowing state
+    base = None
+    print(f"\n16 x 16 x 8, phi = 0.5, F = 4e4, N = {state.n_grains}, v_shear = {state.plate[1]:.1f}")
+    for nt in args.threads:
+        numba.set_num_threads(min(nt, numba.config.NUMBA_NUM_THREADS))
+        sec = time_steps(model, state, args.steps, args.reps)
+        base = base or sec
+        print(f"  threads {nt}: {1 / sec:9.0f} steps/s  {state.n_grains / sec:.3e} grain-steps/s"
+              f"  speed-up {base / sec:.2f}")
+    numba.set_num_threads(1)
+    if args.scaling:
+        print("\ncost per step against N (1 thread; phi = 0.5, F = 4e4 x area / 256, lz = 8)")
+        print(f"{'N':>8} {'lx':>6} {'us/step':>10} {'ns/grain-step':>14} {'peak RSS MB':>12}")
+        for n_target in [1e3, 1e4, 1e5]:
+            lx = float(np.sqrt(n_target * (np.pi / 6) / (0.5 * 8)))
+            q = Params(phi=0.5, force=4e4 * lx * lx / 256, lx=lx, ly=lx, lz=8.0)
+            m2, s2 = flowing_state(q, 1000)
+            steps = max(50, int(2e6 / s2.n_grains))
+            sec = time_steps(m2, s2, steps, args.reps)
+            rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+            print(f"{s2.n_grains:8d} {lx:6.1f} {sec * 1e6:10.1f} {sec / s2.n_grains * 1e9:14.1f} {rss:12.0f}")
+
+
+if __name__ == "__main__":
+    main()
