@@ -77,13 +77,13 @@ def contact(delx, dely, delz, rsq, radi, radj, vr1, vr2, vr3, wi1, wi2, wi3, wj1
 
 
 @njit(cache=True)
-def grain_grain_forces(position, velocity, omega, force, torque, gg_start, gg_j, gg_shear,
+def grain_grain_forces(first_row, last_row, position, velocity, omega, force, torque, gg_start, gg_j, gg_shear,
                        lx, ly, radius, mass, k_n, gamma_n, k_t, mu, dt, update):
-    """Add all grain-grain contact forces and torques; reset the history of separated pairs."""
+    """Add the contact forces and torques of the pairs in rows first_row..last_row-1 of the
+    grain-grain list (on both grains of each pair); reset the history of separated pairs."""
     meff = mass * mass / (mass + mass)
     rad_sum2 = (2.0 * radius) ** 2
-    n = position.shape[0]
-    for i in range(n):
+    for i in range(first_row, last_row):
         xi = position[i, 0]
         yi = position[i, 1]
         zi = position[i, 2]
@@ -118,10 +118,11 @@ def grain_grain_forces(position, velocity, omega, force, torque, gg_start, gg_j,
 
 
 @njit(cache=True)
-def grain_bead_forces(position, velocity, omega, force, torque, gb_start, gb_b, gb_shear,
+def grain_bead_forces(first_row, last_row, position, velocity, omega, force, torque, gb_start, gb_b, gb_shear,
                       bead_position, n_bottom, plate_velocity, bead_mass_top,
                       lx, ly, radius, bead_radius, mass, k_n, gamma_n, k_t, mu, dt, update):
-    """Add grain-bead contact forces; return the x force of the grains on the top plate.
+    """Add the grain-bead contact forces of grains first_row..last_row-1; return their x
+    force on the top plate.
 
     Bottom beads are immobile (infinite mass: m_eff = m); top beads move with
     velocity (plate_velocity, 0, 0), m_eff = m M_b / (m + M_b), M_b = M / n_top.
@@ -131,8 +132,7 @@ def grain_bead_forces(position, velocity, omega, force, torque, gb_start, gb_b, 
     meff_top = mass * bead_mass_top / (mass + bead_mass_top)
     rad_sum2 = (radius + bead_radius) ** 2
     plate_fx = 0.0
-    n = position.shape[0]
-    for i in range(n):
+    for i in range(first_row, last_row):
         for k in range(gb_start[i], gb_start[i + 1]):
             b = gb_b[k]
             delx = _min_image(position[i, 0] - bead_position[b, 0], lx)
@@ -163,13 +163,14 @@ def grain_bead_forces(position, velocity, omega, force, torque, gb_start, gb_b, 
 
 
 @njit(cache=True)
-def wall_forces(position, velocity, force, z_lo, z_hi, radius, mass, k_n, gamma_n):
-    """Flat frictionless backstops at z_lo and z_hi: F_z = k_n delta n_z - gamma_n m v_z (m_eff = m)."""
-    for i in range(position.shape[0]):
-        z = position[i, 2]
-        d_lo = radius - (z - z_lo)
-        if d_lo > 0.0:
-            force[i, 2] += k_n * d_lo - gamma_n * mass * velocity[i, 2]
-        d_hi = radius - (z_hi - z)
-        if d_hi > 0.0:
-            force[i, 2] += -k_n * d_hi - gamma_n * mass * velocity[i, 2]
+def wall_force(z, vz, z_lo, z_hi, radius, mass, k_n, gamma_n):
+    """z force of the flat frictionless backstops at z_lo and z_hi on a grain at height z:
+    k_n delta n_z - gamma_n m v_z for each touching wall (m_eff = m)."""
+    fz = 0.0
+    d_lo = radius - (z - z_lo)
+    if d_lo > 0.0:
+        fz += k_n * d_lo - gamma_n * mass * vz
+    d_hi = radius - (z_hi - z)
+    if d_hi > 0.0:
+        fz += -k_n * d_hi - gamma_n * mass * vz
+    return fz

@@ -4,30 +4,74 @@ One step: half-kick v, w, V with the old forces; drift x, X; rebuild the
 lists if the skin is used up; forces at the half-step velocities (shear
 history advanced inside); half-kick again. The plate obeys
 M dV/dt = F + (x force of the grains on its beads); its y and z are fixed.
+
+Threads: the force pass splits the list rows into one contiguous block per
+thread (balanced by pair count), each thread adding into its own force
+buffer; the buffers are summed in thread order. Shear histories belong to
+their row, so nothing races, and a given thread count gives the same bits.
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from .contacts import grain_bead_forces, grain_grain_forces, wall_forces
+from .contacts import grain_bead_forces, grain_grain_forces, wall_force
 from .neighbours import build_lists, carry_history, needs_rebuild
 from .state import F_GRAINS_ON_PLATE, V_PLATE, X_PLATE, X_PLATE_AT_BUILD, Model, State
 
 
 @njit(cache=True)
-def _forces(position, velocity, omega, force, torque, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear,
+def _row_blocks(gg_start, gb_start, n_blocks):
+    """Row boundaries that split the pairs of both lists into n_blocks nearly equal parts."""
+    n = gg_start.shape[0] - 1
+    total = gg_start[n] + gb_start[n]
+    bounds = np.empty(n_blocks + 1, np.int64)
+    bounds[0] = 0
+    i = 0
+    for b in range(1, n_blocks):
+        target = total * b // n_blocks
+        while i < n and gg_start[i] + gb_start[i] < target:
+            i += 1
+        bounds[b] = i
+    bounds[n_blocks] = n
+    return bounds
+
+
+@njit(cache=True, parallel=True)
+def _forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part,
+            gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear,
             bead_position, n_bottom, plate, lx, ly, wall_lo, wall_hi, walls,
             radius, bead_radius, mass, bead_mass_top, k_n, gamma_n, k_t, mu, dt, update):
-    force[:, :] = 0.0
-    torque[:, :] = 0.0
-    grain_grain_forces(position, velocity, omega, force, torque, gg_start, gg_j, gg_shear,
-                       lx, ly, radius, mass, k_n, gamma_n, k_t, mu, dt, update)
-    plate[F_GRAINS_ON_PLATE] = grain_bead_forces(
-        position, velocity, omega, force, torque, gb_start, gb_b, gb_shear, bead_position, n_bottom,
-        plate[V_PLATE], bead_mass_top, lx, ly, radius, bead_radius, mass, k_n, gamma_n, k_t, mu, dt, update)
-    if walls:
-        wall_forces(position, velocity, force, wall_lo, wall_hi, radius, mass, k_n, gamma_n)
+    """Forces and torques on every grain, and the grains' x force on the top plate."""
+    n_blocks = force_buf.shape[0]
+    bounds = _row_blocks(gg_start, gb_start, n_blocks)
+    v_plate = plate[V_PLATE]
+    for t in prange(n_blocks):
+        fb = force_buf[t]
+        tb = torque_buf[t]
+        fb[:, :] = 0.0
+        tb[:, :] = 0.0
+        grain_grain_forces(bounds[t], bounds[t + 1], position, velocity, omega, fb, tb, gg_start, gg_j, gg_shear,
+                           lx, ly, radius, mass, k_n, gamma_n, k_t, mu, dt, update)
+        plate_part[t] = grain_bead_forces(
+            bounds[t], bounds[t + 1], position, velocity, omega, fb, tb, gb_start, gb_b, gb_shear, bead_position,
+            n_bottom, v_plate, bead_mass_top, lx, ly, radius, bead_radius, mass, k_n, gamma_n, k_t, mu, dt, update)
+    for i in prange(position.shape[0]):
+        for a in range(3):
+            f = force_buf[0, i, a]
+            q = torque_buf[0, i, a]
+            for t in range(1, n_blocks):
+                f += force_buf[t, i, a]
+                q += torque_buf[t, i, a]
+            force[i, a] = f
+            torque[i, a] = q
+        if walls:
+            force[i, 2] += wall_force(position[i, 2], velocity[i, 2], wall_lo, wall_hi, radius, mass, k_n, gamma_n)
+    plate_fx = 0.0
+    for t in range(n_blocks):
+        plate_fx += plate_part[t]
+    plate[F_GRAINS_ON_PLATE] = plate_fx
 
 
 @njit(cache=True)
@@ -41,49 +85,93 @@ def _rebuild(position, ref_position, bead_position, plate, gg_start, gg_j, gg_sh
     return ng_start, ng_j, ng_shear, nb_start, nb_b, nb_shear
 
 
+@njit(cache=True, parallel=True)
+def _kick(velocity, omega, force, torque, dtf_m, dtf_i):
+    for i in prange(velocity.shape[0]):
+        for a in range(3):
+            velocity[i, a] += dtf_m * force[i, a]
+            omega[i, a] += dtf_i * torque[i, a]
+
+
+@njit(cache=True)
+def _wrap(x, length):
+    """x in [0, length) for x in (-length, 2 length): exactly Python's x % length there."""
+    if x >= length:
+        return x - length
+    if x < 0.0:
+        return x + length
+    return x
+
+
+@njit(cache=True, parallel=True)
+def _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, lx, ly, kicks):
+    """`kicks` (1 or 2) half-kicks, then the drift, grain by grain: the second half-kick of
+    one step and the first of the next done in one sweep, with the same arithmetic."""
+    twice = kicks == 2
+    for i in prange(position.shape[0]):
+        for a in range(3):
+            f = dtf_m * force[i, a]
+            q = dtf_i * torque[i, a]
+            v = velocity[i, a]
+            w = omega[i, a]
+            if twice:
+                v += f
+                w += q
+            v += f
+            w += q
+            velocity[i, a] = v
+            omega[i, a] = w
+            position[i, a] += dt * v
+        position[i, 0] = _wrap(position[i, 0], lx)
+        position[i, 1] = _wrap(position[i, 1], ly)
+
+
 @njit(cache=True)
 def _place_top_beads(bead_position, top_base_x, n_bottom, x_plate, lx):
     for b in range(top_base_x.shape[0]):
-        x = (top_base_x[b] + x_plate) % lx
-        bead_position[n_bottom + b, 0] = x
+        bead_position[n_bottom + b, 0] = (top_base_x[b] + x_plate) % lx
 
 
 @njit(cache=True)
-def run_steps(n_steps, position, velocity, omega, force, torque, plate, bead_position, top_base_x, n_bottom,
+def run_steps(n_steps, position, velocity, omega, force, torque, force_buf, torque_buf, plate_part,
+              plate, bead_position, top_base_x, n_bottom,
               ref_position, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear,
               lx, ly, wall_lo, wall_hi, walls, radius, bead_radius, mass, inertia,
-              plate_mass, bead_mass_top, applied_force, k_n, gamma_n, k_t, mu, dt, skin, cutoff):
+              plate_mass, bead_mass_top, applied_force, k_n, gamma_n, k_t, mu, dt, skin, cutoff,
+              z_bot, z_top, reach_bot, reach_top):
     """Advance n_steps; return the (possibly rebuilt) lists and the number of rebuilds."""
-    n = position.shape[0]
     dtf = 0.5 * dt
     dtf_m = dtf / mass
     dtf_i = dtf / inertia
     rebuilds = 0
-    for _ in range(n_steps):
-        for i in range(n):
-            for a in range(3):
-                velocity[i, a] += dtf_m * force[i, a]
-                omega[i, a] += dtf_i * torque[i, a]
-                position[i, a] += dt * velocity[i, a]
-            position[i, 0] %= lx
-            position[i, 1] %= ly
+    for step in range(n_steps):
+        # second half-kick of the previous step (none before the first) and first of this one
+        _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, lx, ly, 1 if step == 0 else 2)
+        if step > 0:
+            plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
         plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
         plate[X_PLATE] += dt * plate[V_PLATE]
         _place_top_beads(bead_position, top_base_x, n_bottom, plate[X_PLATE], lx)
-        if needs_rebuild(position, ref_position, plate[X_PLATE] - plate[X_PLATE_AT_BUILD], lx, ly, skin):
+        if needs_rebuild(position, ref_position, plate[X_PLATE] - plate[X_PLATE_AT_BUILD], lx, ly, skin, cutoff,
+                         z_bot, z_top, reach_bot, reach_top):
             gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear = _rebuild(
                 position, ref_position, bead_position, plate, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear,
                 lx, ly, wall_lo, wall_hi, cutoff)
             rebuilds += 1
-        _forces(position, velocity, omega, force, torque, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear,
+        _forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part,
+                gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear,
                 bead_position, n_bottom, plate, lx, ly, wall_lo, wall_hi, walls,
                 radius, bead_radius, mass, bead_mass_top, k_n, gamma_n, k_t, mu, dt, True)
-        for i in range(n):
-            for a in range(3):
-                velocity[i, a] += dtf_m * force[i, a]
-                omega[i, a] += dtf_i * torque[i, a]
+    if n_steps > 0:
+        _kick(velocity, omega, force, torque, dtf_m, dtf_i)
         plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
     return gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, rebuilds
+
+
+def _buffers(n_grains: int):
+    """Per-thread force and torque buffers for the current Numba thread count."""
+    t = numba.get_num_threads()
+    return np.empty((t, n_grains, 3)), np.empty((t, n_grains, 3)), np.empty(t)
 
 
 def setup(model: Model, state: State) -> None:
@@ -93,9 +181,9 @@ def setup(model: Model, state: State) -> None:
     (s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear) = _rebuild(
         s.position, s.ref_position, s.bead_position, s.plate, s.gg_start, s.gg_j, s.gg_shear,
         s.gb_start, s.gb_b, s.gb_shear, model.lx, model.ly, model.wall_lo, model.wall_hi, model.cutoff)
-    _forces(s.position, s.velocity, s.omega, s.force, s.torque, s.gg_start, s.gg_j, s.gg_shear,
-            s.gb_start, s.gb_b, s.gb_shear, s.bead_position, model.plates.n_bottom, s.plate,
-            model.lx, model.ly, model.wall_lo, model.wall_hi, model.walls, model.radius, model.bead_radius,
+    _forces(s.position, s.velocity, s.omega, s.force, s.torque, *_buffers(s.n_grains),
+            s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear, s.bead_position, model.plates.n_bottom,
+            s.plate, model.lx, model.ly, model.wall_lo, model.wall_hi, model.walls, model.radius, model.bead_radius,
             model.mass, model.bead_mass_top, model.k_n, model.gamma_n, model.k_t, model.mu, model.dt, False)
 
 
@@ -103,12 +191,13 @@ def advance(model: Model, state: State, n_steps: int) -> None:
     """Run n_steps of velocity Verlet in place (state must have been through `setup`)."""
     s = state
     out = run_steps(
-        n_steps, s.position, s.velocity, s.omega, s.force, s.torque, s.plate, s.bead_position,
+        n_steps, s.position, s.velocity, s.omega, s.force, s.torque, *_buffers(s.n_grains), s.plate, s.bead_position,
         np.ascontiguousarray(model.plates.top_base[:, 0]), model.plates.n_bottom,
         s.ref_position, s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear,
         model.lx, model.ly, model.wall_lo, model.wall_hi, model.walls, model.radius, model.bead_radius,
         model.mass, model.inertia, model.plate_mass, model.bead_mass_top, model.applied_force,
-        model.k_n, model.gamma_n, model.k_t, model.mu, model.dt, model.skin, model.cutoff)
+        model.k_n, model.gamma_n, model.k_t, model.mu, model.dt, model.skin, model.cutoff,
+        *model.rebuild_geometry())
     (s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear, rebuilds) = out
     s.n_rebuilds += rebuilds
     s.step += n_steps

@@ -58,70 +58,160 @@ def _min_image(d, l):
     return d
 
 
+# the 13 neighbour cells "after" a cell: each unordered pair of neighbouring cells once
+HALF_STENCIL = np.array([(dx, dy, 1) for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
+                        + [(dx, 1, 0) for dx in (-1, 0, 1)] + [(1, 0, 0)], dtype=np.int64)
+
+
 @njit(cache=True)
-def _pair_pass(position, bead_position, lx, ly, z_lo, z_hi, cutoff, gg_start, gg_j, gb_start, gb_b, fill):
-    """One pass over grain i's 27 cells. fill=False counts into *_start[i+1]; fill=True writes partners."""
-    n = position.shape[0]
-    points = np.concatenate((position, bead_position))
-    ncx, ncy, ncz = _cell_grid(lx, ly, z_lo, z_hi, cutoff)
-    cell_start, members, cell_of = _bin(points, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
-    cut2 = cutoff * cutoff
+def _csr_by_row(rows, partners, count, n):
+    """Counting sort of `count` (row, partner) pairs into (start, partner) CSR, keeping order."""
+    start = np.zeros(n + 1, np.int64)
+    for k in range(count):
+        start[rows[k] + 1] += 1
     for i in range(n):
-        c = cell_of[i]
-        cx = c % ncx
-        cy = (c // ncx) % ncy
-        cz = c // (ncx * ncy)
-        kg = gg_start[i] if fill else 0
-        kb = gb_start[i] if fill else 0
-        for dzc in range(-1, 2):
-            zc = cz + dzc
-            if zc < 0 or zc >= ncz:
-                continue
-            for dyc in range(-1, 2):
-                yc = (cy + dyc) % ncy
-                for dxc in range(-1, 2):
-                    xc = (cx + dxc) % ncx
-                    cell = (zc * ncy + yc) * ncx + xc
-                    for m in range(cell_start[cell], cell_start[cell + 1]):
-                        p = members[m]
-                        if p < n and p <= i:
+        start[i + 1] += start[i]
+    fill = start[:-1].copy()
+    out = np.empty(count, np.int64)
+    for k in range(count):
+        r = rows[k]
+        out[fill[r]] = partners[k]
+        fill[r] += 1
+    return start, out
+
+
+@njit(cache=True, inline="always")
+def _wrap(c, n, length):
+    """Cell index c (one step outside [0, n) at most) wrapped, and the image shift of its contents."""
+    if c < 0:
+        return c + n, -length
+    if c >= n:
+        return c - n, length
+    return c, 0.0
+
+
+@njit(cache=True)
+def _sorted_coordinates(points, members):
+    m = members.shape[0]
+    xs = np.empty(m)
+    ys = np.empty(m)
+    zs = np.empty(m)
+    for k in range(m):
+        p = members[k]
+        xs[k] = points[p, 0]
+        ys[k] = points[p, 1]
+        zs[k] = points[p, 2]
+    return xs, ys, zs
+
+
+@njit(cache=True, inline="always")
+def _pairs_between(xs, ys, zs, members, a0, a1, ox, oy, oz, om, b0, b1, sx, sy, cut2, same,
+                   rows, partners, count, row_is_min):
+    """Pairs closer than cutoff between points a0..a1 of one cell and b0..b1 of another
+    (image shift sx, sy added to the second); `same`: the two are one cell, each pair once.
+    Row/partner: (min, max) grain indices if row_is_min, else (first cell's, second cell's)."""
+    capacity = rows.shape[0]
+    for ma in range(a0, a1):
+        xa = xs[ma] - sx
+        ya = ys[ma] - sy
+        za = zs[ma]
+        for mb in range(ma + 1 if same else b0, b1):
+            dx = xa - ox[mb]
+            dy = ya - oy[mb]
+            dz = za - oz[mb]
+            if dx * dx + dy * dy + dz * dz < cut2:
+                if count < capacity:
+                    p = members[ma]
+                    q = om[mb]
+                    if row_is_min:
+                        rows[count] = min(p, q)
+                        partners[count] = max(p, q)
+                    else:
+                        rows[count] = p
+                        partners[count] = q
+                count += 1
+    return count
+
+
+@njit(cache=True)
+def _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, stencil, gg_rows, gg_partners,
+                   gb_rows, gb_partners):
+    """All grain-grain pairs (own cell + 13-cell half stencil, each pair once) and grain-bead
+    pairs (27 cells around each bead cell) closer than cutoff, looping over pairs of cells.
+    Coordinates are copied in cell order, and wrapped cells carry an image shift, so the inner
+    loop streams memory with no minimum-image branch. Returns the two counts (a count larger
+    than its buffer: call again with a bigger one)."""
+    ncx, ncy, ncz = _cell_grid(lx, ly, z_lo, z_hi, cutoff)
+    g_start, g_members, _ = _bin(position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
+    b_start, b_members, _ = _bin(bead_position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
+    gx, gy, gz = _sorted_coordinates(position, g_members)
+    bx, by, bz = _sorted_coordinates(bead_position, b_members)
+    cut2 = cutoff * cutoff
+    n_gg = 0
+    n_gb = 0
+    for cz in range(ncz):
+        for cy in range(ncy):
+            for cx in range(ncx):
+                c = (cz * ncy + cy) * ncx + cx
+                a0 = g_start[c]
+                a1 = g_start[c + 1]
+                if a1 > a0:
+                    n_gg = _pairs_between(gx, gy, gz, g_members, a0, a1, gx, gy, gz, g_members, a0, a1, 0.0, 0.0,
+                                          cut2, True, gg_rows, gg_partners, n_gg, True)
+                    for s in range(stencil.shape[0]):
+                        zc = cz + stencil[s, 2]
+                        if zc >= ncz:
                             continue
-                        dx = _min_image(position[i, 0] - points[p, 0], lx)
-                        dy = _min_image(position[i, 1] - points[p, 1], ly)
-                        dz = position[i, 2] - points[p, 2]
-                        if dx * dx + dy * dy + dz * dz >= cut2:
-                            continue
-                        if p < n:
-                            if fill:
-                                gg_j[kg] = p
-                            kg += 1
-                        else:
-                            if fill:
-                                gb_b[kb] = p - n
-                            kb += 1
-        if not fill:
-            gg_start[i + 1] = kg
-            gb_start[i + 1] = kb
+                        yc, sy = _wrap(cy + stencil[s, 1], ncy, ly)
+                        xc, sx = _wrap(cx + stencil[s, 0], ncx, lx)
+                        other = (zc * ncy + yc) * ncx + xc
+                        n_gg = _pairs_between(gx, gy, gz, g_members, a0, a1, gx, gy, gz, g_members,
+                                              g_start[other], g_start[other + 1], sx, sy, cut2, False,
+                                              gg_rows, gg_partners, n_gg, True)
+                c0 = b_start[c]
+                c1 = b_start[c + 1]
+                if c1 == c0:
+                    continue
+                for dzc in range(-1, 2):
+                    zc = cz + dzc
+                    if zc < 0 or zc >= ncz:
+                        continue
+                    for dyc in range(-1, 2):
+                        yc, sy = _wrap(cy + dyc, ncy, ly)
+                        for dxc in range(-1, 2):
+                            xc, sx = _wrap(cx + dxc, ncx, lx)
+                            other = (zc * ncy + yc) * ncx + xc
+                            # grains of the neighbour cell against the beads of this one
+                            n_gb = _pairs_between(gx, gy, gz, g_members, g_start[other], g_start[other + 1],
+                                                  bx, by, bz, b_members, c0, c1, -sx, -sy, cut2, False,
+                                                  gb_rows, gb_partners, n_gb, False)
+    return n_gg, n_gb
 
 
 @njit(cache=True)
 def build_lists(position, bead_position, lx, ly, z_lo, z_hi, cutoff):
     """Half lists of all grain-grain and grain-bead pairs closer than cutoff.
 
-    Returns gg_start (N+1), gg_j, gb_start (N+1), gb_b (int64 arrays).
-    Two passes (count, then fill) so that the arrays are sized exactly.
+    Returns gg_start (N+1), gg_j (partners j > i in row i), gb_start (N+1), gb_b.
+    One pass over the cells, into buffers sized from a density estimate (a second
+    pass, with exact buffers, only if they were too small).
     """
     n = position.shape[0]
-    gg_start = np.zeros(n + 1, np.int64)
-    gb_start = np.zeros(n + 1, np.int64)
-    empty = np.empty(0, np.int64)
-    _pair_pass(position, bead_position, lx, ly, z_lo, z_hi, cutoff, gg_start, empty, gb_start, empty, False)
-    for i in range(n):
-        gg_start[i + 1] += gg_start[i]
-        gb_start[i + 1] += gb_start[i]
-    gg_j = np.empty(gg_start[n], np.int64)
-    gb_b = np.empty(gb_start[n], np.int64)
-    _pair_pass(position, bead_position, lx, ly, z_lo, z_hi, cutoff, gg_start, gg_j, gb_start, gb_b, True)
+    gg_rows = np.empty(8 * n + 16, np.int64)
+    gg_partners = np.empty(8 * n + 16, np.int64)
+    gb_rows = np.empty(2 * n + 16, np.int64)
+    gb_partners = np.empty(2 * n + 16, np.int64)
+    n_gg, n_gb = _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, HALF_STENCIL,
+                                gg_rows, gg_partners, gb_rows, gb_partners)
+    if n_gg > gg_rows.shape[0] or n_gb > gb_rows.shape[0]:
+        gg_rows = np.empty(n_gg, np.int64)
+        gg_partners = np.empty(n_gg, np.int64)
+        gb_rows = np.empty(n_gb, np.int64)
+        gb_partners = np.empty(n_gb, np.int64)
+        _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, HALF_STENCIL,
+                       gg_rows, gg_partners, gb_rows, gb_partners)
+    gg_start, gg_j = _csr_by_row(gg_rows, gg_partners, n_gg, n)
+    gb_start, gb_b = _csr_by_row(gb_rows, gb_partners, n_gb, n)
     return gg_start, gg_j, gb_start, gb_b
 
 
@@ -143,30 +233,33 @@ def carry_history(old_start, old_partner, old_shear, new_start, new_partner):
 
 
 @njit(cache=True)
-def max_displacements(position, ref_position, dx_plate, lx, ly):
-    """Largest grain displacement since the last build, and largest one relative to the top plate."""
+def needs_rebuild(position, ref_position, dx_plate, lx, ly, skin, cutoff, z_bot, z_top, reach_bot, reach_top):
+    """True when some pair may have come within contact distance unseen since the last build.
+
+    The grains are compared with the affine shear displacement u(z) = dX clip((z - z_bot) /
+    (z_top - z_bot), 0, 1) e_x of the plate's dX, with slope L = |dX| / (z_top - z_bot).
+    With D = max_i |dr_i - u(z_i at build)|, a pair that was farther apart than the list
+    cutoff r_c + skin is still farther than r_c while 2 D + L (r_c + skin) <= skin. So a
+    shear flow that follows the plates rebuilds only for its non-affine motion, not for the
+    plate's travel (with dX = 0 this is the usual 2 max |dr| <= skin). Grain-bead pairs: a
+    grain that was within reach of a plate's beads (z below reach_bot, above reach_top) may
+    move by at most skin relative to that plate.
+    """
+    height = z_top - z_bot
+    slope = abs(dx_plate) / height
     d_max2 = 0.0
-    d_rel2 = 0.0
     for i in range(position.shape[0]):
         dx = _min_image(position[i, 0] - ref_position[i, 0], lx)
         dy = _min_image(position[i, 1] - ref_position[i, 1], ly)
         dz = position[i, 2] - ref_position[i, 2]
-        d2 = dx * dx + dy * dy + dz * dz
+        z0 = ref_position[i, 2]
+        frac = min(max((z0 - z_bot) / height, 0.0), 1.0)
+        ex = dx - dx_plate * frac
+        d2 = ex * ex + dy * dy + dz * dz
         if d2 > d_max2:
             d_max2 = d2
-        r2 = (dx - dx_plate) ** 2 + dy * dy + dz * dz
-        if r2 > d_rel2:
-            d_rel2 = r2
-    return np.sqrt(d_max2), np.sqrt(d_rel2)
-
-
-@njit(cache=True)
-def needs_rebuild(position, ref_position, dx_plate, lx, ly, skin):
-    """True when some pair may have come within contact unseen.
-
-    Grain-grain pairs close in by at most 2 max|dx|, grain-bottom-bead pairs by
-    max|dx| and grain-top-bead pairs by max|dx - dX| (the top beads move by the
-    plate's dX), so the rule is 2 max|dx| > skin or max|dx - dX| > skin.
-    """
-    d_max, d_rel = max_displacements(position, ref_position, dx_plate, lx, ly)
-    return 2.0 * d_max > skin or d_rel > skin
+        if z0 < reach_bot and dx * dx + dy * dy + dz * dz > skin * skin:
+            return True
+        if z0 > reach_top and (dx - dx_plate) ** 2 + dy * dy + dz * dz > skin * skin:
+            return True
+    return 2.0 * np.sqrt(d_max2) + slope * cutoff > skin

@@ -124,7 +124,7 @@ def fire_relax(position, bead_position, lx, ly, wall_lo, wall_hi, walls, radius,
                 position[i, a] += shrink * dt * velocity[i, a]
             position[i, 0] %= lx
             position[i, 1] %= ly
-        if needs_rebuild(position, ref, 0.0, lx, ly, skin):
+        if needs_rebuild(position, ref, 0.0, lx, ly, skin, cutoff, wall_lo, wall_hi, np.inf, -np.inf):
             gg_start, gg_j, gb_start, gb_b = build_lists(position, bead_position, lx, ly, wall_lo, wall_hi, cutoff)
             ref[:, :] = position
         worst = overlap_forces(position, bead_position, gg_start, gg_j, gb_start, gb_b, force,

@@ -50,7 +50,19 @@ class Model:
 
     @property
     def cutoff(self) -> float:
+        """List cutoff r_c + skin."""
         return self.radius + max(self.radius, self.bead_radius) + self.skin
+
+    def rebuild_geometry(self) -> tuple[float, float, float, float]:
+        """(z_bot, z_top, reach_bot, reach_top) of neighbours.needs_rebuild: the planes of the
+        affine shear profile (mean bead heights, or the walls), and the heights within
+        which a grain may reach a plate's beads."""
+        pl = self.plates
+        z_bot = float(pl.bottom[:, 2].mean()) if pl.n_bottom else self.wall_lo
+        z_top = float(pl.top_base[:, 2].mean()) if pl.n_top else self.wall_hi
+        reach_bot = float(pl.bottom[:, 2].max()) + self.cutoff if pl.n_bottom else -np.inf
+        reach_top = float(pl.top_base[:, 2].min()) - self.cutoff if pl.n_top else np.inf
+        return z_bot, z_top, reach_bot, reach_top
 
 
 @dataclass
