@@ -14,7 +14,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .neighbours import _min_image
 
 
 @njit(cache=True)
@@ -77,10 +76,11 @@ def contact(delx, dely, delz, rsq, radi, radj, vr1, vr2, vr3, wi1, wi2, wi3, wj1
 
 
 @njit(cache=True)
-def grain_grain_forces(first_row, last_row, position, velocity, omega, force, torque, gg_start, gg_j, gg_shear,
-                       lx, ly, radius, mass, k_n, gamma_n, k_t, mu, dt, update):
+def grain_grain_forces(first_row, last_row, position, velocity, omega, force, torque, gg_start, gg_j, gg_image,
+                       gg_shear, radius, mass, k_n, gamma_n, k_t, mu, dt, update):
     """Add the contact forces and torques of the pairs in rows first_row..last_row-1 of the
-    grain-grain list (on both grains of each pair); reset the history of separated pairs."""
+    grain-grain list (on both grains of each pair); reset the history of separated pairs.
+    Separations are x_i - x_j - image (the periodic image fixed at the list build)."""
     meff = mass * mass / (mass + mass)
     rad_sum2 = (2.0 * radius) ** 2
     for i in range(first_row, last_row):
@@ -89,8 +89,8 @@ def grain_grain_forces(first_row, last_row, position, velocity, omega, force, to
         zi = position[i, 2]
         for k in range(gg_start[i], gg_start[i + 1]):
             j = gg_j[k]
-            delx = _min_image(xi - position[j, 0], lx)
-            dely = _min_image(yi - position[j, 1], ly)
+            delx = xi - position[j, 0] - gg_image[k, 0]
+            dely = yi - position[j, 1] - gg_image[k, 1]
             delz = zi - position[j, 2]
             rsq = delx * delx + dely * dely + delz * delz
             if rsq >= rad_sum2:
@@ -118,9 +118,9 @@ def grain_grain_forces(first_row, last_row, position, velocity, omega, force, to
 
 
 @njit(cache=True)
-def grain_bead_forces(first_row, last_row, position, velocity, omega, force, torque, gb_start, gb_b, gb_shear,
-                      bead_position, n_bottom, plate_velocity, bead_mass_top,
-                      lx, ly, radius, bead_radius, mass, k_n, gamma_n, k_t, mu, dt, update):
+def grain_bead_forces(first_row, last_row, position, velocity, omega, force, torque, gb_start, gb_b, gb_image,
+                      gb_shear, bead_position, n_bottom, plate_velocity, bead_mass_top,
+                      radius, bead_radius, mass, k_n, gamma_n, k_t, mu, dt, update):
     """Add the grain-bead contact forces of grains first_row..last_row-1; return their x
     force on the top plate.
 
@@ -135,8 +135,8 @@ def grain_bead_forces(first_row, last_row, position, velocity, omega, force, tor
     for i in range(first_row, last_row):
         for k in range(gb_start[i], gb_start[i + 1]):
             b = gb_b[k]
-            delx = _min_image(position[i, 0] - bead_position[b, 0], lx)
-            dely = _min_image(position[i, 1] - bead_position[b, 1], ly)
+            delx = position[i, 0] - bead_position[b, 0] - gb_image[k, 0]
+            dely = position[i, 1] - bead_position[b, 1] - gb_image[k, 1]
             delz = position[i, 2] - bead_position[b, 2]
             rsq = delx * delx + dely * dely + delz * delz
             if rsq >= rad_sum2:

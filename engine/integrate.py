@@ -17,8 +17,18 @@ import numpy as np
 from numba import njit, prange
 
 from .contacts import grain_bead_forces, grain_grain_forces, wall_force
-from .neighbours import build_lists, carry_history, needs_rebuild
+from .neighbours import build_lists_with_images, carry_history, needs_rebuild
 from .state import F_GRAINS_ON_PLATE, V_PLATE, X_PLATE, X_PLATE_AT_BUILD, Model, State
+
+
+@njit(cache=True)
+def _wrap(x, length):
+    """x in [0, length) for x in (-length, 2 length): exactly Python's x % length there."""
+    if x >= length:
+        return x - length
+    if x < 0.0:
+        return x + length
+    return x
 
 
 @njit(cache=True)
@@ -40,8 +50,8 @@ def _row_blocks(gg_start, gb_start, n_blocks):
 
 @njit(cache=True, parallel=True)
 def _forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part,
-            gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear,
-            bead_position, n_bottom, plate, lx, ly, wall_lo, wall_hi, walls,
+            gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
+            bead_position, n_bottom, plate, wall_lo, wall_hi, walls,
             radius, bead_radius, mass, bead_mass_top, k_n, gamma_n, k_t, mu, dt, update):
     """Forces and torques on every grain, and the grains' x force on the top plate."""
     n_blocks = force_buf.shape[0]
@@ -52,11 +62,12 @@ def _forces(position, velocity, omega, force, torque, force_buf, torque_buf, pla
         tb = torque_buf[t]
         fb[:, :] = 0.0
         tb[:, :] = 0.0
-        grain_grain_forces(bounds[t], bounds[t + 1], position, velocity, omega, fb, tb, gg_start, gg_j, gg_shear,
-                           lx, ly, radius, mass, k_n, gamma_n, k_t, mu, dt, update)
+        grain_grain_forces(bounds[t], bounds[t + 1], position, velocity, omega, fb, tb, gg_start, gg_j, gg_image,
+                           gg_shear, radius, mass, k_n, gamma_n, k_t, mu, dt, update)
         plate_part[t] = grain_bead_forces(
-            bounds[t], bounds[t + 1], position, velocity, omega, fb, tb, gb_start, gb_b, gb_shear, bead_position,
-            n_bottom, v_plate, bead_mass_top, lx, ly, radius, bead_radius, mass, k_n, gamma_n, k_t, mu, dt, update)
+            bounds[t], bounds[t + 1], position, velocity, omega, fb, tb, gb_start, gb_b, gb_image, gb_shear,
+            bead_position, n_bottom, v_plate, bead_mass_top, radius, bead_radius, mass, k_n, gamma_n, k_t, mu, dt,
+            update)
     for i in prange(position.shape[0]):
         for a in range(3):
             f = force_buf[0, i, a]
@@ -75,14 +86,30 @@ def _forces(position, velocity, omega, force, torque, force_buf, torque_buf, pla
 
 
 @njit(cache=True)
-def _rebuild(position, ref_position, bead_position, plate, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear,
-             lx, ly, z_lo, z_hi, cutoff):
-    ng_start, ng_j, nb_start, nb_b = build_lists(position, bead_position, lx, ly, z_lo, z_hi, cutoff)
+def _place_top_beads(bead_position, top_base_x, n_bottom, plate, lx):
+    """Top beads at the plate's X: wrapped into the box as at the last list build, then
+    carried on by X - X_build, so that the lists' periodic images stay valid."""
+    x_build = plate[X_PLATE_AT_BUILD]
+    moved = plate[X_PLATE] - x_build
+    for b in range(top_base_x.shape[0]):
+        bead_position[n_bottom + b, 0] = (top_base_x[b] + x_build) % lx + moved
+
+
+@njit(cache=True)
+def _rebuild(position, ref_position, bead_position, top_base_x, n_bottom, plate,
+             gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, lx, ly, z_lo, z_hi, cutoff):
+    """Wrap grains and beads into the box, build new lists, carry the shear histories over."""
+    for i in range(position.shape[0]):
+        position[i, 0] = _wrap(position[i, 0], lx)
+        position[i, 1] = _wrap(position[i, 1], ly)
+    plate[X_PLATE_AT_BUILD] = plate[X_PLATE]
+    _place_top_beads(bead_position, top_base_x, n_bottom, plate, lx)
+    ng_start, ng_j, ng_image, nb_start, nb_b, nb_image = build_lists_with_images(
+        position, bead_position, lx, ly, z_lo, z_hi, cutoff)
     ng_shear = carry_history(gg_start, gg_j, gg_shear, ng_start, ng_j)
     nb_shear = carry_history(gb_start, gb_b, gb_shear, nb_start, nb_b)
     ref_position[:, :] = position
-    plate[X_PLATE_AT_BUILD] = plate[X_PLATE]
-    return ng_start, ng_j, ng_shear, nb_start, nb_b, nb_shear
+    return ng_start, ng_j, ng_image, ng_shear, nb_start, nb_b, nb_image, nb_shear
 
 
 @njit(cache=True, parallel=True)
@@ -93,20 +120,11 @@ def _kick(velocity, omega, force, torque, dtf_m, dtf_i):
             omega[i, a] += dtf_i * torque[i, a]
 
 
-@njit(cache=True)
-def _wrap(x, length):
-    """x in [0, length) for x in (-length, 2 length): exactly Python's x % length there."""
-    if x >= length:
-        return x - length
-    if x < 0.0:
-        return x + length
-    return x
-
-
 @njit(cache=True, parallel=True)
-def _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, lx, ly, kicks):
+def _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, kicks):
     """`kicks` (1 or 2) half-kicks, then the drift, grain by grain: the second half-kick of
-    one step and the first of the next done in one sweep, with the same arithmetic."""
+    one step and the first of the next done in one sweep, with the same arithmetic.
+    Positions are not wrapped here but at list builds (see _rebuild)."""
     twice = kicks == 2
     for i in prange(position.shape[0]):
         for a in range(3):
@@ -122,20 +140,12 @@ def _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, lx, 
             velocity[i, a] = v
             omega[i, a] = w
             position[i, a] += dt * v
-        position[i, 0] = _wrap(position[i, 0], lx)
-        position[i, 1] = _wrap(position[i, 1], ly)
-
-
-@njit(cache=True)
-def _place_top_beads(bead_position, top_base_x, n_bottom, x_plate, lx):
-    for b in range(top_base_x.shape[0]):
-        bead_position[n_bottom + b, 0] = (top_base_x[b] + x_plate) % lx
 
 
 @njit(cache=True)
 def run_steps(n_steps, position, velocity, omega, force, torque, force_buf, torque_buf, plate_part,
               plate, bead_position, top_base_x, n_bottom,
-              ref_position, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear,
+              ref_position, gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
               lx, ly, wall_lo, wall_hi, walls, radius, bead_radius, mass, inertia,
               plate_mass, bead_mass_top, applied_force, k_n, gamma_n, k_t, mu, dt, skin, cutoff,
               z_bot, z_top, reach_bot, reach_top):
@@ -146,26 +156,26 @@ def run_steps(n_steps, position, velocity, omega, force, torque, force_buf, torq
     rebuilds = 0
     for step in range(n_steps):
         # second half-kick of the previous step (none before the first) and first of this one
-        _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, lx, ly, 1 if step == 0 else 2)
+        _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, 1 if step == 0 else 2)
         if step > 0:
             plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
         plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
         plate[X_PLATE] += dt * plate[V_PLATE]
-        _place_top_beads(bead_position, top_base_x, n_bottom, plate[X_PLATE], lx)
+        _place_top_beads(bead_position, top_base_x, n_bottom, plate, lx)
         if needs_rebuild(position, ref_position, plate[X_PLATE] - plate[X_PLATE_AT_BUILD], lx, ly, skin, cutoff,
                          z_bot, z_top, reach_bot, reach_top):
-            gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear = _rebuild(
-                position, ref_position, bead_position, plate, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear,
-                lx, ly, wall_lo, wall_hi, cutoff)
+            gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear = _rebuild(
+                position, ref_position, bead_position, top_base_x, n_bottom, plate,
+                gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, lx, ly, wall_lo, wall_hi, cutoff)
             rebuilds += 1
         _forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part,
-                gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear,
-                bead_position, n_bottom, plate, lx, ly, wall_lo, wall_hi, walls,
+                gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
+                bead_position, n_bottom, plate, wall_lo, wall_hi, walls,
                 radius, bead_radius, mass, bead_mass_top, k_n, gamma_n, k_t, mu, dt, True)
     if n_steps > 0:
         _kick(velocity, omega, force, torque, dtf_m, dtf_i)
         plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
-    return gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, rebuilds
+    return gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear, rebuilds
 
 
 def _buffers(n_grains: int):
@@ -174,17 +184,23 @@ def _buffers(n_grains: int):
     return np.empty((t, n_grains, 3)), np.empty((t, n_grains, 3)), np.empty(t)
 
 
+def _top_base_x(model: Model) -> np.ndarray:
+    return np.ascontiguousarray(model.plates.top_base[:, 0])
+
+
 def setup(model: Model, state: State) -> None:
     """Build the lists from scratch (keeping any history they had) and compute forces without advancing s."""
     s = state
     s.bead_position = model.plates.bead_positions(s.plate[X_PLATE], model.lx)
-    (s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear) = _rebuild(
-        s.position, s.ref_position, s.bead_position, s.plate, s.gg_start, s.gg_j, s.gg_shear,
-        s.gb_start, s.gb_b, s.gb_shear, model.lx, model.ly, model.wall_lo, model.wall_hi, model.cutoff)
+    (s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image, s.gb_shear) = _rebuild(
+        s.position, s.ref_position, s.bead_position, _top_base_x(model), model.plates.n_bottom, s.plate,
+        s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear,
+        model.lx, model.ly, model.wall_lo, model.wall_hi, model.cutoff)
     _forces(s.position, s.velocity, s.omega, s.force, s.torque, *_buffers(s.n_grains),
-            s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear, s.bead_position, model.plates.n_bottom,
-            s.plate, model.lx, model.ly, model.wall_lo, model.wall_hi, model.walls, model.radius, model.bead_radius,
-            model.mass, model.bead_mass_top, model.k_n, model.gamma_n, model.k_t, model.mu, model.dt, False)
+            s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image, s.gb_shear,
+            s.bead_position, model.plates.n_bottom, s.plate, model.wall_lo, model.wall_hi, model.walls,
+            model.radius, model.bead_radius, model.mass, model.bead_mass_top, model.k_n, model.gamma_n,
+            model.k_t, model.mu, model.dt, False)
 
 
 def advance(model: Model, state: State, n_steps: int) -> None:
@@ -192,12 +208,12 @@ def advance(model: Model, state: State, n_steps: int) -> None:
     s = state
     out = run_steps(
         n_steps, s.position, s.velocity, s.omega, s.force, s.torque, *_buffers(s.n_grains), s.plate, s.bead_position,
-        np.ascontiguousarray(model.plates.top_base[:, 0]), model.plates.n_bottom,
-        s.ref_position, s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear,
+        _top_base_x(model), model.plates.n_bottom,
+        s.ref_position, s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image, s.gb_shear,
         model.lx, model.ly, model.wall_lo, model.wall_hi, model.walls, model.radius, model.bead_radius,
         model.mass, model.inertia, model.plate_mass, model.bead_mass_top, model.applied_force,
         model.k_n, model.gamma_n, model.k_t, model.mu, model.dt, model.skin, model.cutoff,
         *model.rebuild_geometry())
-    (s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear, rebuilds) = out
+    (s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image, s.gb_shear, rebuilds) = out
     s.n_rebuilds += rebuilds
     s.step += n_steps

@@ -64,8 +64,8 @@ HALF_STENCIL = np.array([(dx, dy, 1) for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
 
 
 @njit(cache=True)
-def _csr_by_row(rows, partners, count, n):
-    """Counting sort of `count` (row, partner) pairs into (start, partner) CSR, keeping order."""
+def _csr_by_row(rows, partners, images, count, n):
+    """Counting sort of `count` (row, partner, image) entries into CSR by row, keeping order."""
     start = np.zeros(n + 1, np.int64)
     for k in range(count):
         start[rows[k] + 1] += 1
@@ -73,11 +73,14 @@ def _csr_by_row(rows, partners, count, n):
         start[i + 1] += start[i]
     fill = start[:-1].copy()
     out = np.empty(count, np.int64)
+    out_images = np.empty((count, 2))
     for k in range(count):
         r = rows[k]
         out[fill[r]] = partners[k]
+        out_images[fill[r], 0] = images[k, 0]
+        out_images[fill[r], 1] = images[k, 1]
         fill[r] += 1
-    return start, out
+    return start, out, out_images
 
 
 @njit(cache=True, inline="always")
@@ -106,10 +109,11 @@ def _sorted_coordinates(points, members):
 
 @njit(cache=True, inline="always")
 def _pairs_between(xs, ys, zs, members, a0, a1, ox, oy, oz, om, b0, b1, sx, sy, cut2, same,
-                   rows, partners, count, row_is_min):
-    """Pairs closer than cutoff between points a0..a1 of one cell and b0..b1 of another
-    (image shift sx, sy added to the second); `same`: the two are one cell, each pair once.
-    Row/partner: (min, max) grain indices if row_is_min, else (first cell's, second cell's)."""
+                   rows, partners, images, count, row_is_min):
+    """Pairs closer than cutoff between points a0..a1 of one cell and b0..b1 of another, with
+    separation x_a - x_b - (sx, sy); `same`: the two are one cell, each pair once.
+    Row/partner: (min, max) grain indices if row_is_min, else (first cell's, second cell's);
+    the image is the shift to subtract from x_row - x_partner."""
     capacity = rows.shape[0]
     for ma in range(a0, a1):
         xa = xs[ma] - sx
@@ -123,19 +127,21 @@ def _pairs_between(xs, ys, zs, members, a0, a1, ox, oy, oz, om, b0, b1, sx, sy, 
                 if count < capacity:
                     p = members[ma]
                     q = om[mb]
-                    if row_is_min:
-                        rows[count] = min(p, q)
-                        partners[count] = max(p, q)
-                    else:
-                        rows[count] = p
-                        partners[count] = q
+                    sign = 1.0
+                    if row_is_min and q < p:
+                        p, q = q, p
+                        sign = -1.0
+                    rows[count] = p
+                    partners[count] = q
+                    images[count, 0] = sign * sx
+                    images[count, 1] = sign * sy
                 count += 1
     return count
 
 
 @njit(cache=True)
-def _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, stencil, gg_rows, gg_partners,
-                   gb_rows, gb_partners):
+def _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, stencil, gg_rows, gg_partners, gg_images,
+                   gb_rows, gb_partners, gb_images):
     """All grain-grain pairs (own cell + 13-cell half stencil, each pair once) and grain-bead
     pairs (27 cells around each bead cell) closer than cutoff, looping over pairs of cells.
     Coordinates are copied in cell order, and wrapped cells carry an image shift, so the inner
@@ -157,7 +163,7 @@ def _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, stencil,
                 a1 = g_start[c + 1]
                 if a1 > a0:
                     n_gg = _pairs_between(gx, gy, gz, g_members, a0, a1, gx, gy, gz, g_members, a0, a1, 0.0, 0.0,
-                                          cut2, True, gg_rows, gg_partners, n_gg, True)
+                                          cut2, True, gg_rows, gg_partners, gg_images, n_gg, True)
                     for s in range(stencil.shape[0]):
                         zc = cz + stencil[s, 2]
                         if zc >= ncz:
@@ -167,7 +173,7 @@ def _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, stencil,
                         other = (zc * ncy + yc) * ncx + xc
                         n_gg = _pairs_between(gx, gy, gz, g_members, a0, a1, gx, gy, gz, g_members,
                                               g_start[other], g_start[other + 1], sx, sy, cut2, False,
-                                              gg_rows, gg_partners, n_gg, True)
+                                              gg_rows, gg_partners, gg_images, n_gg, True)
                 c0 = b_start[c]
                 c1 = b_start[c + 1]
                 if c1 == c0:
@@ -184,34 +190,46 @@ def _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, stencil,
                             # grains of the neighbour cell against the beads of this one
                             n_gb = _pairs_between(gx, gy, gz, g_members, g_start[other], g_start[other + 1],
                                                   bx, by, bz, b_members, c0, c1, -sx, -sy, cut2, False,
-                                                  gb_rows, gb_partners, n_gb, False)
+                                                  gb_rows, gb_partners, gb_images, n_gb, False)
     return n_gg, n_gb
 
 
 @njit(cache=True)
-def build_lists(position, bead_position, lx, ly, z_lo, z_hi, cutoff):
-    """Half lists of all grain-grain and grain-bead pairs closer than cutoff.
-
-    Returns gg_start (N+1), gg_j (partners j > i in row i), gb_start (N+1), gb_b.
-    One pass over the cells, into buffers sized from a density estimate (a second
-    pass, with exact buffers, only if they were too small).
+def build_lists_with_images(position, bead_position, lx, ly, z_lo, z_hi, cutoff):
+    """Half lists of all grain-grain and grain-bead pairs closer than cutoff, for points
+    wrapped into the box. Returns gg_start (N+1), gg_j (partners j > i in row i), gg_image,
+    gb_start (N+1), gb_b, gb_image; an image (k, 2) is the (x, y) shift such that the
+    pair's separation is x_row - x_partner - image, valid while nothing is re-wrapped.
+    One pass over the cells, into buffers sized from a density estimate (a second pass,
+    with exact buffers, only if they were too small).
     """
     n = position.shape[0]
     gg_rows = np.empty(8 * n + 16, np.int64)
     gg_partners = np.empty(8 * n + 16, np.int64)
+    gg_images = np.empty((8 * n + 16, 2))
     gb_rows = np.empty(2 * n + 16, np.int64)
     gb_partners = np.empty(2 * n + 16, np.int64)
+    gb_images = np.empty((2 * n + 16, 2))
     n_gg, n_gb = _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, HALF_STENCIL,
-                                gg_rows, gg_partners, gb_rows, gb_partners)
+                                gg_rows, gg_partners, gg_images, gb_rows, gb_partners, gb_images)
     if n_gg > gg_rows.shape[0] or n_gb > gb_rows.shape[0]:
         gg_rows = np.empty(n_gg, np.int64)
         gg_partners = np.empty(n_gg, np.int64)
+        gg_images = np.empty((n_gg, 2))
         gb_rows = np.empty(n_gb, np.int64)
         gb_partners = np.empty(n_gb, np.int64)
+        gb_images = np.empty((n_gb, 2))
         _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, HALF_STENCIL,
-                       gg_rows, gg_partners, gb_rows, gb_partners)
-    gg_start, gg_j = _csr_by_row(gg_rows, gg_partners, n_gg, n)
-    gb_start, gb_b = _csr_by_row(gb_rows, gb_partners, n_gb, n)
+                       gg_rows, gg_partners, gg_images, gb_rows, gb_partners, gb_images)
+    gg_start, gg_j, gg_image = _csr_by_row(gg_rows, gg_partners, gg_images, n_gg, n)
+    gb_start, gb_b, gb_image = _csr_by_row(gb_rows, gb_partners, gb_images, n_gb, n)
+    return gg_start, gg_j, gg_image, gb_start, gb_b, gb_image
+
+
+@njit(cache=True)
+def build_lists(position, bead_position, lx, ly, z_lo, z_hi, cutoff):
+    """The lists of build_lists_with_images without the images (for minimum-image users)."""
+    gg_start, gg_j, _, gb_start, gb_b, _ = build_lists_with_images(position, bead_position, lx, ly, z_lo, z_hi, cutoff)
     return gg_start, gg_j, gb_start, gb_b
 
 

@@ -70,6 +70,9 @@ def _psi6_from_pairs(position, start, partner, lx, ly, layer_dz, cutoff):
 
 def mean_psi6(position, lx, ly, layer_dz=PSI6_LAYER_DZ, cutoff=PSI6_CUTOFF):
     """Mean |psi6| over grains that have at least one in-layer neighbour."""
+    position = np.array(position, dtype=np.float64)
+    position[:, 0] %= lx
+    position[:, 1] %= ly
     reach = float(np.hypot(cutoff, layer_dz))
     start, partner, _, _ = build_lists(position, np.empty((0, 3)), lx, ly,
                                        float(position[:, 2].min()), float(position[:, 2].max()) + 1e-9, reach)

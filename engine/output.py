@@ -63,7 +63,7 @@ def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_s
     data["bottom_bead_position"] = (("bottom_bead", "xyz"), model.plates.bottom, {"units": "d"})
     data["top_bead_position_initial"] = (("top_bead", "xyz"), model.plates.top_base,
                                          {"units": "d", "long_name": "top plate beads at x_plate = 0"})
-    data["grain_position_final"] = (("grain", "xyz"), state.position, {"units": "d"})
+    data["grain_position_final"] = (("grain", "xyz"), state.wrapped_position(p.lx, p.ly), {"units": "d"})
     data["grain_velocity_final"] = (("grain", "xyz"), state.velocity, {"units": "d / t"})
     data["grain_omega_final"] = (("grain", "xyz"), state.omega, {"units": "1 / t"})
     coords = {

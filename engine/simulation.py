@@ -130,4 +130,4 @@ def _snapshots(p: Params, state: State, rec: Record, t: float) -> None:
     for ts in p.snapshot_times:
         if ts not in rec.snapshot_time and t >= ts - 0.5 * p.dt:
             rec.snapshot_time.append(float(ts))
-            rec.snapshot_position.append(state.position.copy())
+            rec.snapshot_position.append(state.wrapped_position(p.lx, p.ly))

@@ -68,7 +68,7 @@ class Model:
 @dataclass
 class State:
     """Everything that evolves, so that a checkpoint of it resumes bit for bit."""
-    position: np.ndarray        # (N, 3) d, x and y wrapped into [0, l)
+    position: np.ndarray        # (N, 3) d; x and y wrapped into [0, l) at each list build
     velocity: np.ndarray        # (N, 3) d / t
     omega: np.ndarray           # (N, 3) 1 / t
     force: np.ndarray           # (N, 3) m d / t^2, at the current positions
@@ -76,11 +76,13 @@ class State:
     plate: np.ndarray           # (4,) X_PLATE, V_PLATE, F_GRAINS_ON_PLATE, X_PLATE_AT_BUILD
     bead_position: np.ndarray   # (n_bottom + n_top, 3) current bead positions
     ref_position: np.ndarray    # (N, 3) grain positions at the last list build
-    gg_start: np.ndarray
+    gg_start: np.ndarray        # grain-grain half list (neighbours.py): rows, partners,
     gg_j: np.ndarray
-    gg_shear: np.ndarray
-    gb_start: np.ndarray
+    gg_image: np.ndarray        # periodic image shifts,
+    gg_shear: np.ndarray        # and shear history s (d) per slot
+    gb_start: np.ndarray        # grain-bead list, the same
     gb_b: np.ndarray
+    gb_image: np.ndarray
     gb_shear: np.ndarray
     step: int = 0
     n_rebuilds: int = 0
@@ -88,6 +90,13 @@ class State:
     @property
     def n_grains(self) -> int:
         return self.position.shape[0]
+
+    def wrapped_position(self, lx: float, ly: float) -> np.ndarray:
+        """Grain positions with x and y in [0, l) (between list builds they may stray a skin out)."""
+        p = self.position.copy()
+        p[:, 0] %= lx
+        p[:, 1] %= ly
+        return p
 
     def to_arrays(self) -> dict:
         return {f.name: np.asarray(getattr(self, f.name)) for f in dataclasses.fields(self)}
@@ -109,5 +118,6 @@ class State:
                    omega=z.copy(), force=z.copy(), torque=z.copy(), plate=np.zeros(4),
                    bead_position=model.plates.bead_positions(0.0, model.lx),
                    ref_position=np.array(position, dtype=np.float64),
-                   gg_start=empty_i.copy(), gg_j=np.zeros(0, np.int64), gg_shear=np.zeros((0, 3)),
-                   gb_start=empty_i.copy(), gb_b=np.zeros(0, np.int64), gb_shear=np.zeros((0, 3)))
+                   gg_start=empty_i.copy(), gg_j=np.zeros(0, np.int64), gg_image=np.zeros((0, 2)),
+                   gg_shear=np.zeros((0, 3)), gb_start=empty_i.copy(), gb_b=np.zeros(0, np.int64),
+                   gb_image=np.zeros((0, 2)), gb_shear=np.zeros((0, 3)))

@@ -21,9 +21,9 @@ def test_empty_box_plate_accelerates_at_f_over_m():
     t = steps * dt
     assert state.plate[V_PLATE] == pytest.approx(force / mass * t, rel=1e-12)
     assert state.plate[X_PLATE] == pytest.approx(0.5 * force / mass * t ** 2, rel=1e-12)
-    # the beads moved with it, wrapped into the box; y and z did not move
-    expected_x = np.mod(top[:, 0] + state.plate[X_PLATE], 8.0)
-    np.testing.assert_allclose(state.bead_position[50:, 0], expected_x, rtol=0, atol=1e-9)
+    # the beads moved with it (modulo the box); y and z did not move
+    offset = np.mod(state.bead_position[50:, 0] - top[:, 0] - state.plate[X_PLATE] + 4.0, 8.0) - 4.0
+    np.testing.assert_allclose(offset, 0.0, rtol=0, atol=1e-9)
     np.testing.assert_array_equal(state.bead_position[50:, 1:], top[:, 1:])
     np.testing.assert_array_equal(state.bead_position[:50], bottom)
 
