@@ -76,11 +76,13 @@ def contact(delx, dely, delz, rsq, radi, radj, vr1, vr2, vr3, wi1, wi2, wi3, wj1
 
 
 @njit(cache=True)
-def grain_grain_forces(first_row, last_row, position, velocity, omega, force, torque, gg_start, gg_j, gg_image,
-                       gg_shear, radius, mass, k_n, gamma_n, k_t, mu, dt, update):
+def grain_grain_forces(first_row, last_row, position, velocity, omega, force, torque, force_far, torque_far,
+                       gg_start, gg_j, gg_image, gg_shear, radius, mass, k_n, gamma_n, k_t, mu, dt, update):
     """Add the contact forces and torques of the pairs in rows first_row..last_row-1 of the
-    grain-grain list (on both grains of each pair); reset the history of separated pairs.
-    Separations are x_i - x_j - image (the periodic image fixed at the list build)."""
+    grain-grain list, on both grains; a partner j >= last_row gets its share in
+    force_far/torque_far instead. Resets the history of separated pairs. Separations are
+    x_i - x_j - image (the periodic image fixed at the list build)."""
+    # one loop nest, no call per row: a call per row would pay reference counting on every array
     meff = mass * mass / (mass + mass)
     rad_sum2 = (2.0 * radius) ** 2
     for i in range(first_row, last_row):
@@ -106,20 +108,28 @@ def grain_grain_forces(first_row, last_row, position, velocity, omega, force, to
             force[i, 0] += fx
             force[i, 1] += fy
             force[i, 2] += fz
-            force[j, 0] -= fx
-            force[j, 1] -= fy
-            force[j, 2] -= fz
             torque[i, 0] -= radius * t1
             torque[i, 1] -= radius * t2
             torque[i, 2] -= radius * t3
-            torque[j, 0] -= radius * t1
-            torque[j, 1] -= radius * t2
-            torque[j, 2] -= radius * t3
+            if j < last_row:
+                force[j, 0] -= fx
+                force[j, 1] -= fy
+                force[j, 2] -= fz
+                torque[j, 0] -= radius * t1
+                torque[j, 1] -= radius * t2
+                torque[j, 2] -= radius * t3
+            else:
+                force_far[j, 0] -= fx
+                force_far[j, 1] -= fy
+                force_far[j, 2] -= fz
+                torque_far[j, 0] -= radius * t1
+                torque_far[j, 1] -= radius * t2
+                torque_far[j, 2] -= radius * t3
 
 
 @njit(cache=True)
-def grain_bead_forces(first_row, last_row, position, velocity, omega, force, torque, gb_start, gb_b, gb_image,
-                      gb_shear, bead_position, n_bottom, plate_velocity, bead_mass_top,
+def grain_bead_forces(first_row, last_row, position, velocity, omega, force, torque, gb_start, gb_b,
+                      gb_image, gb_shear, bead_position, n_bottom, plate_velocity, bead_mass_top,
                       radius, bead_radius, mass, k_n, gamma_n, k_t, mu, dt, update):
     """Add the grain-bead contact forces of grains first_row..last_row-1; return their x
     force on the top plate.

@@ -5,10 +5,17 @@ lists if the skin is used up; forces at the half-step velocities (shear
 history advanced inside); half-kick again. The plate obeys
 M dV/dt = F + (x force of the grains on its beads); its y and z are fixed.
 
-Threads: the force pass splits the list rows into one contiguous block per
-thread (balanced by pair count), each thread adding into its own force
-buffer; the buffers are summed in thread order. Shear histories belong to
-their row, so nothing races, and a given thread count gives the same bits.
+Grains are renumbered in cell order (z slowest) at each list build: neighbours
+sit close in memory, and a block of numbers is a slab in z. `State.grain_id`
+keeps each grain's original number for the output.
+
+Threads: the force pass gives each thread one block of rows (a slab, balanced
+by pair count); a pair sits in the row of its lower-numbered grain, so its
+partner is in the same block or a later one. A thread adds forces directly to
+the grains of its own block, and into a buffer for partners in later blocks
+(only the pairs across a slab boundary); then each thread adds the earlier
+threads' buffers to its own grains, in thread order. Shear histories belong
+to their row, so nothing races, and a given thread count gives the same bits.
 """
 from __future__ import annotations
 
@@ -17,7 +24,7 @@ import numpy as np
 from numba import njit, prange
 
 from .contacts import grain_bead_forces, grain_grain_forces, wall_force
-from .neighbours import build_lists_with_images, carry_history, needs_rebuild
+from .neighbours import build_lists_with_images, carry_history, cell_order, needs_rebuild
 from .state import F_GRAINS_ON_PLATE, V_PLATE, X_PLATE, X_PLATE_AT_BUILD, Model, State
 
 
@@ -49,36 +56,38 @@ def _row_blocks(gg_start, gb_start, n_blocks):
 
 
 @njit(cache=True, parallel=True)
-def _forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part,
+def _forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part, bounds,
             gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
             bead_position, n_bottom, plate, wall_lo, wall_hi, walls,
             radius, bead_radius, mass, bead_mass_top, k_n, gamma_n, k_t, mu, dt, update):
-    """Forces and torques on every grain, and the grains' x force on the top plate."""
-    n_blocks = force_buf.shape[0]
-    bounds = _row_blocks(gg_start, gb_start, n_blocks)
+    """Forces and torques on every grain, and the grains' x force on the top plate.
+    force_buf[t] holds block t's contributions to grains of later blocks; it is zero on
+    entry and left zero."""
+    n_blocks = bounds.shape[0] - 1
     v_plate = plate[V_PLATE]
     for t in prange(n_blocks):
-        fb = force_buf[t]
-        tb = torque_buf[t]
-        fb[:, :] = 0.0
-        tb[:, :] = 0.0
-        grain_grain_forces(bounds[t], bounds[t + 1], position, velocity, omega, fb, tb, gg_start, gg_j, gg_image,
-                           gg_shear, radius, mass, k_n, gamma_n, k_t, mu, dt, update)
+        for i in range(bounds[t], bounds[t + 1]):
+            for a in range(3):
+                force[i, a] = 0.0
+                torque[i, a] = 0.0
+        grain_grain_forces(bounds[t], bounds[t + 1], position, velocity, omega, force, torque,
+                           force_buf[t], torque_buf[t], gg_start, gg_j, gg_image, gg_shear,
+                           radius, mass, k_n, gamma_n, k_t, mu, dt, update)
         plate_part[t] = grain_bead_forces(
-            bounds[t], bounds[t + 1], position, velocity, omega, fb, tb, gb_start, gb_b, gb_image, gb_shear,
-            bead_position, n_bottom, v_plate, bead_mass_top, radius, bead_radius, mass, k_n, gamma_n, k_t, mu, dt,
-            update)
-    for i in prange(position.shape[0]):
-        for a in range(3):
-            f = force_buf[0, i, a]
-            q = torque_buf[0, i, a]
-            for t in range(1, n_blocks):
-                f += force_buf[t, i, a]
-                q += torque_buf[t, i, a]
-            force[i, a] = f
-            torque[i, a] = q
-        if walls:
-            force[i, 2] += wall_force(position[i, 2], velocity[i, 2], wall_lo, wall_hi, radius, mass, k_n, gamma_n)
+            bounds[t], bounds[t + 1], position, velocity, omega, force, torque, gb_start, gb_b, gb_image,
+            gb_shear, bead_position, n_bottom, v_plate, bead_mass_top, radius, bead_radius, mass, k_n, gamma_n,
+            k_t, mu, dt, update)
+    for t in prange(n_blocks):
+        for i in range(bounds[t], bounds[t + 1]):
+            for u in range(t):
+                for a in range(3):
+                    force[i, a] += force_buf[u, i, a]
+                    torque[i, a] += torque_buf[u, i, a]
+                    force_buf[u, i, a] = 0.0
+                    torque_buf[u, i, a] = 0.0
+            if walls:
+                force[i, 2] += wall_force(position[i, 2], velocity[i, 2], wall_lo, wall_hi, radius, mass, k_n,
+                                          gamma_n)
     plate_fx = 0.0
     for t in range(n_blocks):
         plate_fx += plate_part[t]
@@ -96,18 +105,28 @@ def _place_top_beads(bead_position, top_base_x, n_bottom, plate, lx):
 
 
 @njit(cache=True)
-def _rebuild(position, ref_position, bead_position, top_base_x, n_bottom, plate,
-             gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, lx, ly, z_lo, z_hi, cutoff):
-    """Wrap grains and beads into the box, build new lists, carry the shear histories over."""
+def _permute(a, order):
+    a[:, :] = a[order]
+
+
+@njit(cache=True)
+def _rebuild(position, velocity, omega, force, torque, grain_id, ref_position, bead_position, top_base_x, n_bottom,
+             plate, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, lx, ly, z_lo, z_hi, cutoff):
+    """Wrap grains and beads into the box, renumber the grains in cell order, build new
+    lists, carry the shear histories over."""
     for i in range(position.shape[0]):
         position[i, 0] = _wrap(position[i, 0], lx)
         position[i, 1] = _wrap(position[i, 1], ly)
     plate[X_PLATE_AT_BUILD] = plate[X_PLATE]
     _place_top_beads(bead_position, top_base_x, n_bottom, plate, lx)
+    order = cell_order(position, lx, ly, z_lo, z_hi, cutoff)
+    for a in (position, velocity, omega, force, torque):
+        _permute(a, order)
+    grain_id[:] = grain_id[order]
     ng_start, ng_j, ng_image, nb_start, nb_b, nb_image = build_lists_with_images(
         position, bead_position, lx, ly, z_lo, z_hi, cutoff)
-    ng_shear = carry_history(gg_start, gg_j, gg_shear, ng_start, ng_j)
-    nb_shear = carry_history(gb_start, gb_b, gb_shear, nb_start, nb_b)
+    ng_shear = carry_history(gg_start, gg_j, gg_shear, ng_start, ng_j, order, True)
+    nb_shear = carry_history(gb_start, gb_b, gb_shear, nb_start, nb_b, order, False)
     ref_position[:, :] = position
     return ng_start, ng_j, ng_image, ng_shear, nb_start, nb_b, nb_image, nb_shear
 
@@ -144,7 +163,7 @@ def _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, kick
 
 @njit(cache=True)
 def run_steps(n_steps, position, velocity, omega, force, torque, force_buf, torque_buf, plate_part,
-              plate, bead_position, top_base_x, n_bottom,
+              plate, bead_position, top_base_x, n_bottom, grain_id,
               ref_position, gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
               lx, ly, wall_lo, wall_hi, walls, radius, bead_radius, mass, inertia,
               plate_mass, bead_mass_top, applied_force, k_n, gamma_n, k_t, mu, dt, skin, cutoff,
@@ -154,6 +173,8 @@ def run_steps(n_steps, position, velocity, omega, force, torque, force_buf, torq
     dtf_m = dtf / mass
     dtf_i = dtf / inertia
     rebuilds = 0
+    n_blocks = force_buf.shape[0]
+    bounds = _row_blocks(gg_start, gb_start, n_blocks)
     for step in range(n_steps):
         # second half-kick of the previous step (none before the first) and first of this one
         _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, 1 if step == 0 else 2)
@@ -165,10 +186,11 @@ def run_steps(n_steps, position, velocity, omega, force, torque, force_buf, torq
         if needs_rebuild(position, ref_position, plate[X_PLATE] - plate[X_PLATE_AT_BUILD], lx, ly, skin, cutoff,
                          z_bot, z_top, reach_bot, reach_top):
             gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear = _rebuild(
-                position, ref_position, bead_position, top_base_x, n_bottom, plate,
-                gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, lx, ly, wall_lo, wall_hi, cutoff)
+                position, velocity, omega, force, torque, grain_id, ref_position, bead_position, top_base_x,
+                n_bottom, plate, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, lx, ly, wall_lo, wall_hi, cutoff)
+            bounds = _row_blocks(gg_start, gb_start, n_blocks)
             rebuilds += 1
-        _forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part,
+        _forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part, bounds,
                 gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
                 bead_position, n_bottom, plate, wall_lo, wall_hi, walls,
                 radius, bead_radius, mass, bead_mass_top, k_n, gamma_n, k_t, mu, dt, True)
@@ -181,7 +203,7 @@ def run_steps(n_steps, position, velocity, omega, force, torque, force_buf, torq
 def _buffers(n_grains: int):
     """Per-thread force and torque buffers for the current Numba thread count."""
     t = numba.get_num_threads()
-    return np.empty((t, n_grains, 3)), np.empty((t, n_grains, 3)), np.empty(t)
+    return np.zeros((t, n_grains, 3)), np.zeros((t, n_grains, 3)), np.zeros(t)
 
 
 def _top_base_x(model: Model) -> np.ndarray:
@@ -193,10 +215,12 @@ def setup(model: Model, state: State) -> None:
     s = state
     s.bead_position = model.plates.bead_positions(s.plate[X_PLATE], model.lx)
     (s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image, s.gb_shear) = _rebuild(
-        s.position, s.ref_position, s.bead_position, _top_base_x(model), model.plates.n_bottom, s.plate,
-        s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear,
-        model.lx, model.ly, model.wall_lo, model.wall_hi, model.cutoff)
-    _forces(s.position, s.velocity, s.omega, s.force, s.torque, *_buffers(s.n_grains),
+        s.position, s.velocity, s.omega, s.force, s.torque, s.grain_id, s.ref_position, s.bead_position,
+        _top_base_x(model), model.plates.n_bottom, s.plate, s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b,
+        s.gb_shear, model.lx, model.ly, model.wall_lo, model.wall_hi, model.cutoff)
+    force_buf, torque_buf, plate_part = _buffers(s.n_grains)
+    bounds = _row_blocks(s.gg_start, s.gb_start, force_buf.shape[0])
+    _forces(s.position, s.velocity, s.omega, s.force, s.torque, force_buf, torque_buf, plate_part, bounds,
             s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image, s.gb_shear,
             s.bead_position, model.plates.n_bottom, s.plate, model.wall_lo, model.wall_hi, model.walls,
             model.radius, model.bead_radius, model.mass, model.bead_mass_top, model.k_n, model.gamma_n,
@@ -208,7 +232,7 @@ def advance(model: Model, state: State, n_steps: int) -> None:
     s = state
     out = run_steps(
         n_steps, s.position, s.velocity, s.omega, s.force, s.torque, *_buffers(s.n_grains), s.plate, s.bead_position,
-        _top_base_x(model), model.plates.n_bottom,
+        _top_base_x(model), model.plates.n_bottom, s.grain_id,
         s.ref_position, s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image, s.gb_shear,
         model.lx, model.ly, model.wall_lo, model.wall_hi, model.walls, model.radius, model.bead_radius,
         model.mass, model.inertia, model.plate_mass, model.bead_mass_top, model.applied_force,

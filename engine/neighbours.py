@@ -140,8 +140,8 @@ def _pairs_between(xs, ys, zs, members, a0, a1, ox, oy, oz, om, b0, b1, sx, sy, 
 
 
 @njit(cache=True)
-def _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, stencil, gg_rows, gg_partners, gg_images,
-                   gb_rows, gb_partners, gb_images):
+def _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, stencil, gg_rows, gg_partners,
+                   gg_images, gb_rows, gb_partners, gb_images):
     """All grain-grain pairs (own cell + 13-cell half stencil, each pair once) and grain-bead
     pairs (27 cells around each bead cell) closer than cutoff, looping over pairs of cells.
     Coordinates are copied in cell order, and wrapped cells carry an image shift, so the inner
@@ -229,25 +229,52 @@ def build_lists_with_images(position, bead_position, lx, ly, z_lo, z_hi, cutoff)
 @njit(cache=True)
 def build_lists(position, bead_position, lx, ly, z_lo, z_hi, cutoff):
     """The lists of build_lists_with_images without the images (for minimum-image users)."""
-    gg_start, gg_j, _, gb_start, gb_b, _ = build_lists_with_images(position, bead_position, lx, ly, z_lo, z_hi, cutoff)
+    gg_start, gg_j, _, gb_start, gb_b, _ = build_lists_with_images(position, bead_position, lx, ly, z_lo, z_hi,
+                                                                   cutoff)
     return gg_start, gg_j, gb_start, gb_b
 
 
 @njit(cache=True)
-def carry_history(old_start, old_partner, old_shear, new_start, new_partner):
-    """Shear history for the new list: each pair's old vector if it was listed, else zero."""
+def _find(start, partner, row, p):
+    for m in range(start[row], start[row + 1]):
+        if partner[m] == p:
+            return m
+    return -1
+
+
+@njit(cache=True)
+def carry_history(old_start, old_partner, old_shear, new_start, new_partner, old_index, partners_are_grains):
+    """Shear history for the new list: each pair's old vector if it was listed, else zero.
+
+    The grains may have been renumbered: new grain i was old grain old_index[i]. For
+    grain-grain lists a pair may then sit in the other grain's old row: there its vector,
+    seen from the other grain, has the opposite sign.
+    """
     new_shear = np.zeros((new_partner.shape[0], 3))
     n = new_start.shape[0] - 1
     for i in range(n):
+        oi = old_index[i]
         for k in range(new_start[i], new_start[i + 1]):
-            j = new_partner[k]
-            for m in range(old_start[i], old_start[i + 1]):
-                if old_partner[m] == j:
-                    new_shear[k, 0] = old_shear[m, 0]
-                    new_shear[k, 1] = old_shear[m, 1]
-                    new_shear[k, 2] = old_shear[m, 2]
-                    break
+            oj = old_index[new_partner[k]] if partners_are_grains else new_partner[k]
+            m = _find(old_start, old_partner, oi, oj)
+            sign = 1.0
+            if m < 0 and partners_are_grains:
+                m = _find(old_start, old_partner, oj, oi)
+                sign = -1.0
+            if m >= 0:
+                new_shear[k, 0] = sign * old_shear[m, 0]
+                new_shear[k, 1] = sign * old_shear[m, 1]
+                new_shear[k, 2] = sign * old_shear[m, 2]
     return new_shear
+
+
+@njit(cache=True)
+def cell_order(position, lx, ly, z_lo, z_hi, cutoff):
+    """Grains in the order of their cells (z slowest, x fastest), index order within a cell:
+    numbered so, neighbours sit close in memory and a block of numbers is a slab in z."""
+    ncx, ncy, ncz = _cell_grid(lx, ly, z_lo, z_hi, cutoff)
+    _, members, _ = _bin(position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
+    return members
 
 
 @njit(cache=True)

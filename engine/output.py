@@ -64,8 +64,8 @@ def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_s
     data["top_bead_position_initial"] = (("top_bead", "xyz"), model.plates.top_base,
                                          {"units": "d", "long_name": "top plate beads at x_plate = 0"})
     data["grain_position_final"] = (("grain", "xyz"), state.wrapped_position(p.lx, p.ly), {"units": "d"})
-    data["grain_velocity_final"] = (("grain", "xyz"), state.velocity, {"units": "d / t"})
-    data["grain_omega_final"] = (("grain", "xyz"), state.omega, {"units": "1 / t"})
+    data["grain_velocity_final"] = (("grain", "xyz"), state.by_grain(state.velocity), {"units": "d / t"})
+    data["grain_omega_final"] = (("grain", "xyz"), state.by_grain(state.omega), {"units": "1 / t"})
     coords = {
         "time": ("time", series["time"], {"units": "t", "long_name": "simulated time (end of a full step)"}),
         "profile_time": ("profile_time", np.asarray(rec.profile_time, float), {"units": "t"}),

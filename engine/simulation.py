@@ -87,7 +87,7 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
         model, state, start = initial_state(p)
         say(f"start: {p.n_grains} grains, {start.relax_iterations} FIRE iterations, "
             f"largest overlap {start.relax_max_overlap:.2e} d ({time.perf_counter() - t0:.1f} s)")
-        rec = Record(initial_position=state.position.copy())
+        rec = Record(initial_position=state.wrapped_position(p.lx, p.ly))
         sample(model, state, rec, 0.0)
         _snapshots(p, state, rec, 0.0)
     samples_per_window = max(1, int(round(p.profile_every / p.sample_every)))

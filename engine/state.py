@@ -76,6 +76,8 @@ class State:
     plate: np.ndarray           # (4,) X_PLATE, V_PLATE, F_GRAINS_ON_PLATE, X_PLATE_AT_BUILD
     bead_position: np.ndarray   # (n_bottom + n_top, 3) current bead positions
     ref_position: np.ndarray    # (N, 3) grain positions at the last list build
+    grain_id: np.ndarray        # (N,) original number of the grain in each slot (slots are
+                                # renumbered in cell order at list builds)
     gg_start: np.ndarray        # grain-grain half list (neighbours.py): rows, partners,
     gg_j: np.ndarray
     gg_image: np.ndarray        # periodic image shifts,
@@ -91,9 +93,16 @@ class State:
     def n_grains(self) -> int:
         return self.position.shape[0]
 
+    def by_grain(self, values: np.ndarray) -> np.ndarray:
+        """Per-slot values rearranged by original grain number (for output)."""
+        out = np.empty_like(values)
+        out[self.grain_id] = values
+        return out
+
     def wrapped_position(self, lx: float, ly: float) -> np.ndarray:
-        """Grain positions with x and y in [0, l) (between list builds they may stray a skin out)."""
-        p = self.position.copy()
+        """Grain positions by original grain number, x and y in [0, l) (between list builds
+        they may stray a skin out of the box)."""
+        p = self.by_grain(self.position)
         p[:, 0] %= lx
         p[:, 1] %= ly
         return p
@@ -118,6 +127,7 @@ class State:
                    omega=z.copy(), force=z.copy(), torque=z.copy(), plate=np.zeros(4),
                    bead_position=model.plates.bead_positions(0.0, model.lx),
                    ref_position=np.array(position, dtype=np.float64),
+                   grain_id=np.arange(n),
                    gg_start=empty_i.copy(), gg_j=np.zeros(0, np.int64), gg_image=np.zeros((0, 2)),
                    gg_shear=np.zeros((0, 3)), gb_start=empty_i.copy(), gb_b=np.zeros(0, np.int64),
                    gb_image=np.zeros((0, 2)), gb_shear=np.zeros((0, 3)))

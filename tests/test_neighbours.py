@@ -47,7 +47,7 @@ def test_carry_history_keeps_surviving_pairs_only():
     old_shear = np.array([[1.0, 0, 0], [2.0, 0, 0], [3.0, 0, 0]])
     new_start = np.array([0, 1, 2, 2])
     new_j = np.array([2, 2])          # pair (0, 1) gone, (0, 2) and (1, 2) survive
-    new = carry_history(old_start, old_j, old_shear, new_start, new_j)
+    new = carry_history(old_start, old_j, old_shear, new_start, new_j, np.arange(3), True)
     np.testing.assert_array_equal(new[:, 0], [2.0, 3.0])
 
 
@@ -75,3 +75,20 @@ def test_contact_keeps_history_across_rebuilds():
     assert loose.omega[1, 2] != 0.0          # only friction (the history) spins grain 1
     np.testing.assert_array_equal(tight.velocity, loose.velocity)
     np.testing.assert_array_equal(tight.omega, loose.omega)
+
+
+def test_carry_history_follows_renumbering_and_flips_sign():
+    """Grains 0 and 1 swap numbers: the pair now sits in the other grain's row, and its
+    shear vector, seen from the other grain, is reversed."""
+    old_start = np.array([0, 1, 1, 1])
+    old_j = np.array([1])
+    old_shear = np.array([[1.0, -2.0, 3.0]])
+    new_start = np.array([0, 1, 1, 1])
+    new_j = np.array([1])
+    old_index = np.array([1, 0, 2])          # new grain 0 was old grain 1, and so on
+    new = carry_history(old_start, old_j, old_shear, new_start, new_j, old_index, True)
+    np.testing.assert_array_equal(new[0], [-1.0, 2.0, -3.0])
+    # grain-bead lists: partners are beads, never renumbered, never flipped
+    new = carry_history(np.array([0, 0, 1, 1]), np.array([7]), old_shear, np.array([0, 1, 1, 1]),
+                        np.array([7]), old_index, False)
+    np.testing.assert_array_equal(new[0], old_shear[0])

@@ -95,3 +95,13 @@ def test_bad_input_is_refused_before_any_work(tmp_path, extra, word):
     assert r.returncode != 0
     assert word in r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_two_threads_are_deterministic_and_agree_with_one(tmp_path):
+    a = _run(tmp_path, "t2a.nc", "--t-max", "0.05", "--threads", "2")
+    b = _run(tmp_path, "t2b.nc", "--t-max", "0.05", "--threads", "2")
+    c = _run(tmp_path, "t1.nc", "--t-max", "0.05", "--threads", "1")
+    np.testing.assert_array_equal(a.grain_position_final.values, b.grain_position_final.values)
+    np.testing.assert_array_equal(a.v_shear.values, b.v_shear.values)
+    # another thread count sums forces in another order: equal to round-off, not bit for bit
+    np.testing.assert_allclose(a.grain_position_final.values, c.grain_position_final.values, rtol=0, atol=1e-9)
