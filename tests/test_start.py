@@ -26,7 +26,7 @@ def test_start_is_relaxed_and_has_n_grains(start):
 
 
 def test_ordered_start_is_layered_crystal_and_disordered_is_not():
-    p = Params(phi=0.58, **SMALL)
+    p = Params(phi=0.58, lx=6.0, ly=5.2, lz=6.0)         # ly holds 6 close-packed rows
     _, ordered, _ = initial_state(Params(**{**p.__dict__, "start": "ordered"}))
     _, disordered, _ = initial_state(p)
     assert mean_psi6(ordered.position, p.lx, p.ly) > 0.9
