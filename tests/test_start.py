@@ -29,8 +29,9 @@ def test_ordered_start_is_layered_crystal_and_disordered_is_not():
     p = Params(phi=0.58, lx=6.0, ly=5.2, lz=6.0)         # ly holds 6 close-packed rows
     _, ordered, _ = initial_state(Params(**{**p.__dict__, "start": "ordered"}))
     _, disordered, _ = initial_state(p)
-    assert mean_psi6(ordered.position, p.lx, p.ly) > 0.9
-    assert mean_psi6(disordered.position, p.lx, p.ly) < 0.7
+    # (the relaxation against the rough plates, and the vacancies, cost the crystal some order)
+    assert mean_psi6(ordered.position, p.lx, p.ly) > 0.8
+    assert mean_psi6(disordered.position, p.lx, p.ly) < 0.65
 
 
 def test_unpackable_phi_stops_with_a_clear_error():
