@@ -4,15 +4,17 @@
 
 The flowing reference system: 16 x 16 x 8, phi = 0.5, F = 4e4, dt = 1e-4, warmed up
 before timing. Medians of --reps repetitions; the machine is shared and noisy.
-Also prints first-call compile time (cold cache is not forced; see --help) and the
-start-up time of a process with the Numba cache warm.
+Also prints the start-up time of a fresh process with an empty Numba cache (first-call
+compile) and with the cache warm, and peak memory.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 
 import numba
@@ -39,14 +41,19 @@ def time_steps(model, state, steps: int, reps: int) -> float:
     return float(np.median(times))
 
 
-def startup_seconds() -> float:
-    """Wall time of a fresh process that imports the engine and runs 10 steps (cache warm)."""
+def startup_seconds() -> tuple[float, float]:
+    """Wall time of a fresh process that imports the engine, prepares a small start and runs
+    10 steps: first with an empty Numba cache (compiling everything), then with it warm."""
     code = ("from engine.params import Params; from engine.start import initial_state; "
             "from engine.integrate import advance; m, s, _ = initial_state(Params(phi=0.3, lx=4, ly=4, lz=4)); "
             "advance(m, s, 10)")
-    t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-c", code], check=True)
-    return time.perf_counter() - t0
+    times = []
+    with tempfile.TemporaryDirectory() as cache:
+        for _ in range(2):
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-c", code], check=True, env={**os.environ, "NUMBA_CACHE_DIR": cache})
+            times.append(time.perf_counter() - t0)
+    return times[0], times[1]
 
 
 def main(argv=None):
@@ -57,11 +64,11 @@ def main(argv=None):
     ap.add_argument("--scaling", action="store_true", help="also N = 1e3 ... 1e5 (larger boxes, lz = 8)")
     args = ap.parse_args(argv)
 
-    t0 = time.perf_counter()
+    cold, warm = startup_seconds()
+    print(f"process start-up (import, small start, 10 steps): {cold:.1f} s with an empty Numba cache "
+          f"(first-call compile), {warm:.1f} s with it warm")
     p = Params(phi=0.5, force=4e4)
     model, state = flowing_state(p, 10)
-    print(f"first call (import, start, 10 steps; Numba cache as found): {time.perf_counter() - t0:.2f} s")
-    print(f"process start-up with the cache warm: {startup_seconds():.2f} s")
     advance(model, state, 3000)           # warm-up: a flowing state
     base = None
     print(f"\n16 x 16 x 8, phi = 0.5, F = 4e4, N = {state.n_grains}, v_shear = {state.plate[1]:.1f}")
