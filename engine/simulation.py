@@ -13,12 +13,13 @@ from .observables import (accumulate_profiles, contact_stats, kinetic_energy, me
                           structure_factor)
 from .output import load_checkpoint, save_checkpoint, write_run
 from .params import Params
-from .record import SERIES, Record
-from .start import StartInfo, initial_state
+from .record import Record
+from .start import initial_state
 from .state import F_GRAINS_ON_PLATE, V_PLATE, X_PLATE, Model, State
 
 K_STUDY = 2.0 * np.pi                                  # S_k at k = (0, 0, 2 pi / d)
 KZ_SCAN = 2.0 * np.pi / np.linspace(1.3, 0.7, 121)     # layer spacings 1.3 d ... 0.7 d
+
 
 def sample(model: Model, state: State, rec: Record, t: float) -> None:
     s = state

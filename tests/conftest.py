@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from engine.geometry import Plates, no_plates
+from engine.geometry import no_plates
 from engine.integrate import advance, setup
 from engine.state import Model, State
 

@@ -23,11 +23,12 @@ def test_head_on_restitution_and_contact_time(step_until_separated):
     state = make_state(model, [[4.0, 5.0, 5.0], [5.0005, 5.0, 5.0]], velocity=[[1.0, 0, 0], [-1.0, 0, 0]])
     steps, state = step_until_separated(model, state)
     t_contact = steps * dt
-    e = -(state.velocity[0, 0] - state.velocity[1, 0]) / 2.0
+    v = state.by_grain(state.velocity)        # by grain number (slots are renumbered at list builds)
+    e = -(v[0, 0] - v[1, 0]) / 2.0
     assert t_contact == pytest.approx(4.971e-3, rel=5e-3)
     assert e == pytest.approx(0.8831, rel=5e-3)
     # no tangential motion appears in a head-on collision
-    assert np.abs(state.velocity[:, 1:]).max() == 0.0
+    assert np.abs(v[:, 1:]).max() == 0.0
     assert np.abs(state.omega).max() == 0.0
 
 
@@ -57,18 +58,19 @@ def test_oblique_sliding_collision_follows_coulomb():
     t_c = np.pi / OMEGA
     impulse = mu * quad(_normal_force, 0, t_c, args=(v_n,), limit=200)[0]
     m, radius, inertia = 1.0, 0.5, 0.1
+    v, w = state.by_grain(state.velocity), state.by_grain(state.omega)
     # contact velocity +R w y  ->  friction on grain 0 along -y, on grain 1 along +y
-    assert state.velocity[0, 1] == pytest.approx(-impulse / m, rel=5e-3)
-    assert state.velocity[1, 1] == pytest.approx(impulse / m, rel=5e-3)
+    assert v[0, 1] == pytest.approx(-impulse / m, rel=5e-3)
+    assert v[1, 1] == pytest.approx(impulse / m, rel=5e-3)
     # torque -R n x F_t on both grains (n = -x, F_t on 0 along -y): both spin about -z
-    assert state.omega[0, 2] - spin == pytest.approx(-radius * impulse / inertia, rel=5e-3)
-    assert state.omega[1, 2] == pytest.approx(state.omega[0, 2] - spin, rel=1e-9)
+    assert w[0, 2] - spin == pytest.approx(-radius * impulse / inertia, rel=5e-3)
+    assert w[1, 2] == pytest.approx(w[0, 2] - spin, rel=1e-9)
     # total linear momentum is conserved; the normal rebound is the frictionless one
-    assert abs(state.velocity[0, 1] + state.velocity[1, 1]) < 1e-12
-    e = (state.velocity[1, 0] - state.velocity[0, 0]) / v_n
+    assert abs(v[0, 1] + v[1, 1]) < 1e-12
+    e = (v[1, 0] - v[0, 0]) / v_n
     assert e == pytest.approx(0.8831, rel=5e-3)
     # and the contact really slid: the contact-point velocity kept its sign
-    v_contact = (state.velocity[0, 1] - state.velocity[1, 1]) + radius * (state.omega[0, 2] + state.omega[1, 2])
+    v_contact = (v[0, 1] - v[1, 1]) + radius * (w[0, 2] + w[1, 2])
     assert v_contact > 0
 
 

@@ -72,9 +72,9 @@ def test_contact_keeps_history_across_rebuilds():
     tight, n_tight = collide(skin=0.02)
     loose, n_loose = collide(skin=5.0)
     assert n_tight > 10 and n_loose == 0
-    assert loose.omega[1, 2] != 0.0          # only friction (the history) spins grain 1
-    np.testing.assert_array_equal(tight.velocity, loose.velocity)
-    np.testing.assert_array_equal(tight.omega, loose.omega)
+    assert loose.by_grain(loose.omega)[1, 2] != 0.0       # only friction (the history) spins grain 1
+    np.testing.assert_array_equal(tight.by_grain(tight.velocity), loose.by_grain(loose.velocity))
+    np.testing.assert_array_equal(tight.by_grain(tight.omega), loose.by_grain(loose.omega))
 
 
 def test_carry_history_follows_renumbering_and_flips_sign():

@@ -1,5 +1,4 @@
 """Whole runs through the command line: output file, determinism, checkpoint and resume."""
-import os
 import signal
 import subprocess
 import sys

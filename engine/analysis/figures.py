@@ -4,7 +4,6 @@ Each function takes data already loaded and a path stem; it writes stem.png and 
 """
 from __future__ import annotations
 
-import math
 
 import matplotlib
 
@@ -72,7 +71,9 @@ def _circles(ax, x, y, color):
 
 
 def fig_sections(run: xr.Dataset, stem: str) -> None:
-    """Fig. 2: ZX (|y - ly/2| < 1/2) and YX (|z - lz/2| < 1/2) sections at each snapshot time."""
+    """Fig. 2: ZX (|y - ly/2| < 1/2) and YX sections at each snapshot time; the YX slab
+    (|z - z_l| < 0.3) is centred on the densest layer z_l near mid-height, so that it shows
+    one layer, not two."""
     times = run.snapshot_time.values
     lx, ly, lz = run.attrs["lx"], run.attrs["ly"], run.attrs["lz"]
     fig, axes = plt.subplots(2, max(1, len(times)), figsize=(4.2 * max(1, len(times)), 7.0), squeeze=False,
@@ -82,7 +83,10 @@ def fig_sections(run: xr.Dataset, stem: str) -> None:
     for k, t in enumerate(times):
         pos = run.snapshot_position.isel(snapshot_time=k).values
         zx = np.abs(pos[:, 1] - ly / 2) < 0.5
-        yx = np.abs(pos[:, 2] - lz / 2) < 0.5
+        near = pos[np.abs(pos[:, 2] - lz / 2) < 0.5, 2]
+        counts, edges = np.histogram(near, bins=10, range=(lz / 2 - 0.5, lz / 2 + 0.5))
+        z_layer = 0.5 * (edges[np.argmax(counts)] + edges[np.argmax(counts) + 1])
+        yx = np.abs(pos[:, 2] - z_layer) < 0.3
         ax = axes[0, k]
         _circles(ax, pos[zx, 0], pos[zx, 2], "tab:blue")
         ax.set(xlim=(0, lx), ylim=(run.attrs["wall_lo"], run.attrs["wall_hi"]), aspect="equal",
@@ -90,7 +94,7 @@ def fig_sections(run: xr.Dataset, stem: str) -> None:
         ax = axes[1, k]
         _circles(ax, pos[yx, 0], pos[yx, 1], "tab:green")
         ax.set(xlim=(0, lx), ylim=(0, ly), aspect="equal", xlabel=r"$x$ [$d$]", ylabel=r"$y$ [$d$]",
-               title=f"YX section, t = {t:g}")
+               title=f"YX section at z = {z_layer:.1f}, t = {t:g}")
     fig.suptitle(rf"$\phi$ = {run.attrs['phi']:g}, F = {run.attrs['force']:g}, seed {run.attrs['seed']}, "
                  f"{run.attrs['start']} start", fontsize=10)
     _save(fig, stem)
