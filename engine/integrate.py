@@ -24,7 +24,8 @@ import numpy as np
 from numba import njit, prange
 
 from .contacts import grain_bead_forces, grain_grain_forces, wall_force
-from .neighbours import build_lists_with_images, carry_history, cell_order, needs_rebuild
+from .neighbours import (build_lists_with_images, carry_history, cell_order, displacement_measures,
+                         needs_rebuild, rebuild_due)
 from .state import F_GRAINS_ON_PLATE, V_PLATE, X_PLATE, X_PLATE_AT_BUILD, Model, State
 
 
@@ -56,13 +57,13 @@ def _row_blocks(gg_start, gb_start, n_blocks):
 
 
 @njit(cache=True, parallel=True)
-def _forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part, bounds,
-            gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
-            bead_position, n_bottom, plate, wall_lo, wall_hi, walls,
-            radius, bead_radius, mass, bead_mass_top, k_n, gamma_n, k_t, mu, dt, update):
-    """Forces and torques on every grain, and the grains' x force on the top plate.
-    force_buf[t] holds block t's contributions to grains of later blocks; it is zero on
-    entry and left zero."""
+def _pair_forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part, bounds,
+                 gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
+                 bead_position, n_bottom, plate, radius, bead_radius, mass, bead_mass_top, k_n, gamma_n, k_t, mu,
+                 dt, update):
+    """Contact forces of every pair: thread t adds to the grains of its block directly and
+    to force_buf[t] for partners in later blocks (see _finish_and_move). Sets the grains'
+    x force on the top plate."""
     n_blocks = bounds.shape[0] - 1
     v_plate = plate[V_PLATE]
     for t in prange(n_blocks):
@@ -77,7 +78,24 @@ def _forces(position, velocity, omega, force, torque, force_buf, torque_buf, pla
             bounds[t], bounds[t + 1], position, velocity, omega, force, torque, gb_start, gb_b, gb_image,
             gb_shear, bead_position, n_bottom, v_plate, bead_mass_top, radius, bead_radius, mass, k_n, gamma_n,
             k_t, mu, dt, update)
-    for t in prange(n_blocks):
+    plate_fx = 0.0
+    for t in range(n_blocks):
+        plate_fx += plate_part[t]
+    plate[F_GRAINS_ON_PLATE] = plate_fx
+
+
+@njit(cache=True, parallel=True)
+def _finish_and_move(position, velocity, omega, force, torque, force_buf, torque_buf, bounds,
+                     walls, wall_lo, wall_hi, radius, mass, k_n, gamma_n, kicks, dtf_m, dtf_i, dt, drift,
+                     ref_position, dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top, block_d2, block_far):
+    """Each thread, for the grains of its block: adds the earlier blocks' buffered forces
+    (emptying the buffers) and the backstops' force; then `kicks` half-kicks (0, 1 or 2:
+    the end of this step and the start of the next) and, with `drift`, the drift and the
+    displacement measures of the rebuild test (per-block maxima in block_d2, block_far).
+    One parallel region for all of it: on few cores, each region's start costs."""
+    for t in prange(bounds.shape[0] - 1):
+        d_max2 = 0.0
+        far = False
         for i in range(bounds[t], bounds[t + 1]):
             for u in range(t):
                 for a in range(3):
@@ -88,10 +106,27 @@ def _forces(position, velocity, omega, force, torque, force_buf, torque_buf, pla
             if walls:
                 force[i, 2] += wall_force(position[i, 2], velocity[i, 2], wall_lo, wall_hi, radius, mass, k_n,
                                           gamma_n)
-    plate_fx = 0.0
-    for t in range(n_blocks):
-        plate_fx += plate_part[t]
-    plate[F_GRAINS_ON_PLATE] = plate_fx
+            if kicks > 0:
+                for a in range(3):
+                    f = dtf_m * force[i, a]
+                    q = dtf_i * torque[i, a]
+                    v = velocity[i, a]
+                    w = omega[i, a]
+                    for _ in range(kicks):
+                        v += f
+                        w += q
+                    velocity[i, a] = v
+                    omega[i, a] = w
+                    if drift:
+                        position[i, a] += dt * v
+            if drift:
+                d2, too_far = displacement_measures(position[i, 0], position[i, 1], position[i, 2],
+                                                    ref_position[i, 0], ref_position[i, 1], ref_position[i, 2],
+                                                    dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top)
+                d_max2 = max(d_max2, d2)
+                far = far or too_far
+        block_d2[t] = d_max2
+        block_far[t] = far
 
 
 @njit(cache=True)
@@ -132,14 +167,6 @@ def _rebuild(position, velocity, omega, force, torque, grain_id, ref_position, b
 
 
 @njit(cache=True, parallel=True)
-def _kick(velocity, omega, force, torque, dtf_m, dtf_i):
-    for i in prange(velocity.shape[0]):
-        for a in range(3):
-            velocity[i, a] += dtf_m * force[i, a]
-            omega[i, a] += dtf_i * torque[i, a]
-
-
-@njit(cache=True, parallel=True)
 def _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, kicks):
     """`kicks` (1 or 2) half-kicks, then the drift, grain by grain: the second half-kick of
     one step and the first of the next done in one sweep, with the same arithmetic.
@@ -168,35 +195,53 @@ def run_steps(n_steps, position, velocity, omega, force, torque, force_buf, torq
               lx, ly, wall_lo, wall_hi, walls, radius, bead_radius, mass, inertia,
               plate_mass, bead_mass_top, applied_force, k_n, gamma_n, k_t, mu, dt, skin, cutoff,
               z_bot, z_top, reach_bot, reach_top):
-    """Advance n_steps; return the (possibly rebuilt) lists and the number of rebuilds."""
+    """Advance n_steps; return the (possibly rebuilt) lists and the number of rebuilds.
+    Two parallel regions a step: the pair forces, then finishing the forces together with
+    the half-kicks, the drift and the rebuild test."""
+    if n_steps == 0:
+        return gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear, 0
     dtf = 0.5 * dt
     dtf_m = dtf / mass
     dtf_i = dtf / inertia
     rebuilds = 0
     n_blocks = force_buf.shape[0]
     bounds = _row_blocks(gg_start, gb_start, n_blocks)
+    block_d2 = np.zeros(n_blocks)
+    block_far = np.zeros(n_blocks, np.bool_)
+    # first half-kick and drift of the first step
+    _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, 1)
+    plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
+    plate[X_PLATE] += dt * plate[V_PLATE]
+    _place_top_beads(bead_position, top_base_x, n_bottom, plate, lx)
+    due = needs_rebuild(position, ref_position, plate[X_PLATE] - plate[X_PLATE_AT_BUILD], lx, ly, skin, cutoff,
+                        z_bot, z_top, reach_bot, reach_top)
     for step in range(n_steps):
-        # second half-kick of the previous step (none before the first) and first of this one
-        _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, 1 if step == 0 else 2)
-        if step > 0:
-            plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
-        plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
-        plate[X_PLATE] += dt * plate[V_PLATE]
-        _place_top_beads(bead_position, top_base_x, n_bottom, plate, lx)
-        if needs_rebuild(position, ref_position, plate[X_PLATE] - plate[X_PLATE_AT_BUILD], lx, ly, skin, cutoff,
-                         z_bot, z_top, reach_bot, reach_top):
+        if due:
             gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear = _rebuild(
                 position, velocity, omega, force, torque, grain_id, ref_position, bead_position, top_base_x,
                 n_bottom, plate, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, lx, ly, wall_lo, wall_hi, cutoff)
             bounds = _row_blocks(gg_start, gb_start, n_blocks)
             rebuilds += 1
-        _forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part, bounds,
-                gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
-                bead_position, n_bottom, plate, wall_lo, wall_hi, walls,
-                radius, bead_radius, mass, bead_mass_top, k_n, gamma_n, k_t, mu, dt, True)
-    if n_steps > 0:
-        _kick(velocity, omega, force, torque, dtf_m, dtf_i)
+        _pair_forces(position, velocity, omega, force, torque, force_buf, torque_buf, plate_part, bounds,
+                     gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
+                     bead_position, n_bottom, plate, radius, bead_radius, mass, bead_mass_top, k_n, gamma_n, k_t, mu,
+                     dt, True)
+        last = step == n_steps - 1
+        # second half-kick of this step; unless last, first half-kick and drift of the next
         plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
+        if not last:
+            plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
+            plate[X_PLATE] += dt * plate[V_PLATE]
+        kicks = 1 if last else 2
+        moved = not last
+        dx_plate = plate[X_PLATE] - plate[X_PLATE_AT_BUILD]
+        _finish_and_move(position, velocity, omega, force, torque, force_buf, torque_buf, bounds,
+                         walls, wall_lo, wall_hi, radius, mass, k_n, gamma_n, kicks, dtf_m, dtf_i, dt,
+                         moved, ref_position, dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top,
+                         block_d2, block_far)
+        if not last:
+            _place_top_beads(bead_position, top_base_x, n_bottom, plate, lx)
+            due = rebuild_due(block_d2.max(), block_far.any(), dx_plate, z_bot, z_top, cutoff, skin)
     return gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear, rebuilds
 
 
@@ -220,11 +265,15 @@ def setup(model: Model, state: State) -> None:
         s.gb_shear, model.lx, model.ly, model.wall_lo, model.wall_hi, model.cutoff)
     force_buf, torque_buf, plate_part = _buffers(s.n_grains)
     bounds = _row_blocks(s.gg_start, s.gb_start, force_buf.shape[0])
-    _forces(s.position, s.velocity, s.omega, s.force, s.torque, force_buf, torque_buf, plate_part, bounds,
-            s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image, s.gb_shear,
-            s.bead_position, model.plates.n_bottom, s.plate, model.wall_lo, model.wall_hi, model.walls,
-            model.radius, model.bead_radius, model.mass, model.bead_mass_top, model.k_n, model.gamma_n,
-            model.k_t, model.mu, model.dt, False)
+    _pair_forces(s.position, s.velocity, s.omega, s.force, s.torque, force_buf, torque_buf, plate_part, bounds,
+                 s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image, s.gb_shear,
+                 s.bead_position, model.plates.n_bottom, s.plate, model.radius, model.bead_radius, model.mass,
+                 model.bead_mass_top, model.k_n, model.gamma_n, model.k_t, model.mu, model.dt, False)
+    n_blocks = force_buf.shape[0]
+    _finish_and_move(s.position, s.velocity, s.omega, s.force, s.torque, force_buf, torque_buf, bounds,
+                     model.walls, model.wall_lo, model.wall_hi, model.radius, model.mass, model.k_n, model.gamma_n,
+                     0, 0.0, 0.0, 0.0, False, s.ref_position, 0.0, model.lx, model.ly, model.skin,
+                     *model.rebuild_geometry(), np.zeros(n_blocks), np.zeros(n_blocks, np.bool_))
 
 
 def advance(model: Model, state: State, n_steps: int) -> None:

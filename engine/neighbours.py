@@ -278,6 +278,25 @@ def cell_order(position, lx, ly, z_lo, z_hi, cutoff):
 
 
 @njit(cache=True)
+def displacement_measures(px, py, pz, rx, ry, rz, dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top):
+    """For one grain at p that was at r at the last build: (|dr - u(z_r)|^2, whether it moved
+    more than skin relative to a plate whose beads it could reach). See needs_rebuild."""
+    dx = _min_image(px - rx, lx)
+    dy = _min_image(py - ry, ly)
+    dz = pz - rz
+    frac = min(max((rz - z_bot) / (z_top - z_bot), 0.0), 1.0)
+    ex = dx - dx_plate * frac
+    too_far = ((rz < reach_bot and dx * dx + dy * dy + dz * dz > skin * skin)
+               or (rz > reach_top and (dx - dx_plate) ** 2 + dy * dy + dz * dz > skin * skin))
+    return ex * ex + dy * dy + dz * dz, too_far
+
+
+@njit(cache=True)
+def rebuild_due(d_max2, too_far, dx_plate, z_bot, z_top, cutoff, skin):
+    return too_far or 2.0 * np.sqrt(d_max2) + abs(dx_plate) / (z_top - z_bot) * cutoff > skin
+
+
+@njit(cache=True)
 def needs_rebuild(position, ref_position, dx_plate, lx, ly, skin, cutoff, z_bot, z_top, reach_bot, reach_top):
     """True when some pair may have come within contact distance unseen since the last build.
 
@@ -290,21 +309,12 @@ def needs_rebuild(position, ref_position, dx_plate, lx, ly, skin, cutoff, z_bot,
     grain that was within reach of a plate's beads (z below reach_bot, above reach_top) may
     move by at most skin relative to that plate.
     """
-    height = z_top - z_bot
-    slope = abs(dx_plate) / height
     d_max2 = 0.0
     for i in range(position.shape[0]):
-        dx = _min_image(position[i, 0] - ref_position[i, 0], lx)
-        dy = _min_image(position[i, 1] - ref_position[i, 1], ly)
-        dz = position[i, 2] - ref_position[i, 2]
-        z0 = ref_position[i, 2]
-        frac = min(max((z0 - z_bot) / height, 0.0), 1.0)
-        ex = dx - dx_plate * frac
-        d2 = ex * ex + dy * dy + dz * dz
-        if d2 > d_max2:
-            d_max2 = d2
-        if z0 < reach_bot and dx * dx + dy * dy + dz * dz > skin * skin:
+        d2, too_far = displacement_measures(position[i, 0], position[i, 1], position[i, 2], ref_position[i, 0],
+                                            ref_position[i, 1], ref_position[i, 2], dx_plate, lx, ly, skin,
+                                            z_bot, z_top, reach_bot, reach_top)
+        if too_far:
             return True
-        if z0 > reach_top and (dx - dx_plate) ** 2 + dy * dy + dz * dz > skin * skin:
-            return True
-    return 2.0 * np.sqrt(d_max2) + slope * cutoff > skin
+        d_max2 = max(d_max2, d2)
+    return rebuild_due(d_max2, False, dx_plate, z_bot, z_top, cutoff, skin)
