@@ -38,3 +38,18 @@ def test_unpackable_phi_stops_with_a_clear_error():
     p = Params(phi=0.72, relax_max_iter=2000, **SMALL)
     with pytest.raises(PackingError, match=r"phi = 0.72.*largest overlap .* above overlap_tol = 0.01"):
         initial_state(p)
+
+
+def test_defaults_are_model_md():
+    """Every default is MODEL.md's number (the [choice] values included)."""
+    p = Params()
+    assert (p.k_n, p.gamma_n, p.k_t, p.mu, p.dt) == (2e5, 50.0, 5.7e4, 0.1, 1e-4)
+    assert (p.lx, p.ly, p.lz) == (16.0, 16.0, 8.0)
+    assert (p.plate_mass, p.plate_area_fraction, p.plate_height, p.plate_jitter) == (300.0, 0.6, -0.5, 0.25)
+    assert p.overlap_tol == 1e-2
+    assert (p.wall_lo, p.wall_hi) == (-1.0, 9.0)              # h - 1/2 and lz - h + 1/2
+    assert p.n_beads_per_plate == round(0.6 * 256 / (np.pi / 4))
+    assert p.plate_volume / (16 * 16 * 8) == pytest.approx(0.10, abs=0.005)   # "10 % of the box"
+    assert p.phi_prime == pytest.approx(p.n_grains * np.pi / 6 / (16 * 16 * 8 - p.plate_volume))
+    assert p.collision_time == pytest.approx(4.971e-3, rel=1e-3)
+    assert p.shear_stress == p.force / 256
