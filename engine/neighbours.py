@@ -5,8 +5,11 @@ Two half lists in CSR form, both indexed by grain i:
 - grain-bead: for i, slots gb_start[i]..gb_start[i+1] hold bead indices b
   (bottom beads first, then top beads).
 Each slot has a shear-history vector; a rebuild carries the history of every
-pair that is in both the old and the new list. Bead-bead pairs never enter.
-Periodic in x and y (minimum image), open in z (cell index clamped).
+pair that is in both the old and the new list, across a renumbering of the
+grains (carry_history). Bead-bead pairs never enter. Periodic in x and y: each
+slot keeps the periodic image of its pair, fixed at the build (the engine wraps
+positions only at builds); open in z (cell index clamped). A rebuild is due when
+the displacements since the last one use up the skin (needs_rebuild).
 """
 from __future__ import annotations
 
