@@ -104,3 +104,14 @@ def test_two_threads_are_deterministic_and_agree_with_one(tmp_path):
     np.testing.assert_array_equal(a.v_shear.values, b.v_shear.values)
     # another thread count sums forces in another order: equal to round-off, not bit for bit
     np.testing.assert_allclose(a.grain_position_final.values, c.grain_position_final.values, rtol=0, atol=1e-9)
+
+
+def test_unpackable_cell_is_recorded_for_the_sweep(tmp_path):
+    out = tmp_path / "dense.nc"
+    args = ["run", "--out", str(out), "--lx", "4", "--ly", "4", "--lz", "4", "--phi", "0.72",
+            "--relax-max-iter", "500", "--t-max", "1", "--quiet"]
+    assert main(args) == 3 and not out.exists()          # plain run: an error, nothing written
+    assert main([*args, "--record-failure"]) == 0
+    ds = xr.load_dataset(out)
+    assert ds.attrs["status"] == "unpackable" and "phi = 0.72" in ds.attrs["message"]
+    assert ds.attrs["phi"] == 0.72 and "v_shear" not in ds
