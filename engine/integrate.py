@@ -84,49 +84,61 @@ def _pair_forces(position, velocity, omega, force, torque, force_buf, torque_buf
     plate[F_GRAINS_ON_PLATE] = plate_fx
 
 
+@njit(cache=True)
+def _finish_block(first, last, t, position, velocity, omega, force, torque, force_buf, torque_buf,
+                  walls, wall_lo, wall_hi, radius, mass, k_n, gamma_n, kicks, dtf_m, dtf_i, dt,
+                  ref_position, dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top):
+    """_finish_and_move for the grains first..last-1 of block t; returns the block's
+    (largest |dr - u|^2, whether a grain moved too far from a plate), zeros unless kicks = 2."""
+    for i in range(first, last):
+        for u in range(t):
+            for a in range(3):
+                force[i, a] += force_buf[u, i, a]
+                torque[i, a] += torque_buf[u, i, a]
+                force_buf[u, i, a] = 0.0
+                torque_buf[u, i, a] = 0.0
+    if walls:
+        for i in range(first, last):
+            force[i, 2] += wall_force(position[i, 2], velocity[i, 2], wall_lo, wall_hi, radius, mass, k_n, gamma_n)
+    d_max2 = 0.0
+    far = False
+    if kicks == 1:              # the closing half-kick of a chunk's last step
+        for i in range(first, last):
+            for a in range(3):
+                velocity[i, a] += dtf_m * force[i, a]
+                omega[i, a] += dtf_i * torque[i, a]
+    elif kicks == 2:            # this step's closing half-kick, the next one's opening, drift
+        for i in range(first, last):
+            for a in range(3):
+                f = dtf_m * force[i, a]
+                q = dtf_i * torque[i, a]
+                v = velocity[i, a] + f + f
+                velocity[i, a] = v
+                omega[i, a] = omega[i, a] + q + q
+                position[i, a] += dt * v
+        for i in range(first, last):
+            d2, too_far = displacement_measures(position[i, 0], position[i, 1], position[i, 2],
+                                                ref_position[i, 0], ref_position[i, 1], ref_position[i, 2],
+                                                dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top)
+            d_max2 = max(d_max2, d2)
+            far = far or too_far
+    return d_max2, far
+
+
 @njit(cache=True, parallel=True)
 def _finish_and_move(position, velocity, omega, force, torque, force_buf, torque_buf, bounds,
-                     walls, wall_lo, wall_hi, radius, mass, k_n, gamma_n, kicks, dtf_m, dtf_i, dt, drift,
+                     walls, wall_lo, wall_hi, radius, mass, k_n, gamma_n, kicks, dtf_m, dtf_i, dt,
                      ref_position, dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top, block_d2, block_far):
     """Each thread, for the grains of its block: adds the earlier blocks' buffered forces
-    (emptying the buffers) and the backstops' force; then `kicks` half-kicks (0, 1 or 2:
-    the end of this step and the start of the next) and, with `drift`, the drift and the
-    displacement measures of the rebuild test (per-block maxima in block_d2, block_far).
-    One parallel region for all of it: on few cores, each region's start costs."""
+    (emptying the buffers) and the backstops' force; then, with kicks = 1, this step's
+    closing half-kick, or, with kicks = 2, that and the next step's opening half-kick, the
+    drift and the displacement measures of the rebuild test (per-block maxima in block_d2,
+    block_far). One parallel region for all of it: on few cores, each region's start costs."""
     for t in prange(bounds.shape[0] - 1):
-        d_max2 = 0.0
-        far = False
-        for i in range(bounds[t], bounds[t + 1]):
-            for u in range(t):
-                for a in range(3):
-                    force[i, a] += force_buf[u, i, a]
-                    torque[i, a] += torque_buf[u, i, a]
-                    force_buf[u, i, a] = 0.0
-                    torque_buf[u, i, a] = 0.0
-            if walls:
-                force[i, 2] += wall_force(position[i, 2], velocity[i, 2], wall_lo, wall_hi, radius, mass, k_n,
-                                          gamma_n)
-            if kicks > 0:
-                for a in range(3):
-                    f = dtf_m * force[i, a]
-                    q = dtf_i * torque[i, a]
-                    v = velocity[i, a]
-                    w = omega[i, a]
-                    for _ in range(kicks):
-                        v += f
-                        w += q
-                    velocity[i, a] = v
-                    omega[i, a] = w
-                    if drift:
-                        position[i, a] += dt * v
-            if drift:
-                d2, too_far = displacement_measures(position[i, 0], position[i, 1], position[i, 2],
-                                                    ref_position[i, 0], ref_position[i, 1], ref_position[i, 2],
-                                                    dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top)
-                d_max2 = max(d_max2, d2)
-                far = far or too_far
-        block_d2[t] = d_max2
-        block_far[t] = far
+        block_d2[t], block_far[t] = _finish_block(
+            bounds[t], bounds[t + 1], t, position, velocity, omega, force, torque, force_buf, torque_buf,
+            walls, wall_lo, wall_hi, radius, mass, k_n, gamma_n, kicks, dtf_m, dtf_i, dt,
+            ref_position, dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top)
 
 
 @njit(cache=True)
@@ -167,25 +179,14 @@ def _rebuild(position, velocity, omega, force, torque, grain_id, ref_position, b
 
 
 @njit(cache=True, parallel=True)
-def _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, kicks):
-    """`kicks` (1 or 2) half-kicks, then the drift, grain by grain: the second half-kick of
-    one step and the first of the next done in one sweep, with the same arithmetic.
-    Positions are not wrapped here but at list builds (see _rebuild)."""
-    twice = kicks == 2
+def _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt):
+    """The opening half-kick and the drift of a chunk's first step. Positions are not
+    wrapped here but at list builds (see _rebuild)."""
     for i in prange(position.shape[0]):
         for a in range(3):
-            f = dtf_m * force[i, a]
-            q = dtf_i * torque[i, a]
-            v = velocity[i, a]
-            w = omega[i, a]
-            if twice:
-                v += f
-                w += q
-            v += f
-            w += q
-            velocity[i, a] = v
-            omega[i, a] = w
-            position[i, a] += dt * v
+            velocity[i, a] += dtf_m * force[i, a]
+            omega[i, a] += dtf_i * torque[i, a]
+            position[i, a] += dt * velocity[i, a]
 
 
 @njit(cache=True)
@@ -209,7 +210,7 @@ def run_steps(n_steps, position, velocity, omega, force, torque, force_buf, torq
     block_d2 = np.zeros(n_blocks)
     block_far = np.zeros(n_blocks, np.bool_)
     # first half-kick and drift of the first step
-    _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt, 1)
+    _kick_drift(position, velocity, omega, force, torque, dtf_m, dtf_i, dt)
     plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
     plate[X_PLATE] += dt * plate[V_PLATE]
     _place_top_beads(bead_position, top_base_x, n_bottom, plate, lx)
@@ -233,11 +234,10 @@ def run_steps(n_steps, position, velocity, omega, force, torque, force_buf, torq
             plate[V_PLATE] += dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
             plate[X_PLATE] += dt * plate[V_PLATE]
         kicks = 1 if last else 2
-        moved = not last
         dx_plate = plate[X_PLATE] - plate[X_PLATE_AT_BUILD]
         _finish_and_move(position, velocity, omega, force, torque, force_buf, torque_buf, bounds,
                          walls, wall_lo, wall_hi, radius, mass, k_n, gamma_n, kicks, dtf_m, dtf_i, dt,
-                         moved, ref_position, dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top,
+                         ref_position, dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top,
                          block_d2, block_far)
         if not last:
             _place_top_beads(bead_position, top_base_x, n_bottom, plate, lx)
@@ -272,7 +272,7 @@ def setup(model: Model, state: State) -> None:
     n_blocks = force_buf.shape[0]
     _finish_and_move(s.position, s.velocity, s.omega, s.force, s.torque, force_buf, torque_buf, bounds,
                      model.walls, model.wall_lo, model.wall_hi, model.radius, model.mass, model.k_n, model.gamma_n,
-                     0, 0.0, 0.0, 0.0, False, s.ref_position, 0.0, model.lx, model.ly, model.skin,
+                     0, 0.0, 0.0, 0.0, s.ref_position, 0.0, model.lx, model.ly, model.skin,
                      *model.rebuild_geometry(), np.zeros(n_blocks), np.zeros(n_blocks, np.bool_))
 
 
