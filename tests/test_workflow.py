@@ -103,3 +103,12 @@ def test_end_to_end_tiny_config(workdir):
     r = _smk(workdir, "--configfile", "config/tiny.yaml", "--report", "report.html")
     assert r.returncode == 0, r.stderr[-3000:]
     assert (workdir / "report.html").stat().st_size > 10000
+
+
+def test_slurm_profile_plans_grouped_jobs(workdir):
+    """The cluster profile parses and groups the study's runs (dry run; no cluster needed)."""
+    pytest.importorskip("snakemake_executor_plugin_slurm", reason="pip install snakemake-executor-plugin-slurm")
+    r = _smk(workdir, "-n", "--profile", "workflow/profiles/slurm", "--configfile", "config/paper.yaml")
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert _planned(r.stdout)["simulate"] == 1100
+    assert "Group job simulate" in r.stdout + r.stderr
