@@ -202,6 +202,9 @@ def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
         st = dict(REGIME_STYLE.get(regime, REGIME_STYLE["failed"]))
         label = f"{st.pop('label')} ({start} start)"
         fill = "none" if start == "ordered" else st["color"]
+        if start == "ordered" and regime == JAMMED:
+            st["marker"] = "+"                          # an open 'x' would look like a full one
+            st["markersize"] = 9
         dx = 1.003 if start == "ordered" else 1.0       # ordered starts drawn just beside
         ax.plot(dx / g.phi, g.force, ls="none", mfc=fill, label=label if label not in seen else None, **st)
         seen.add(label)
