@@ -45,7 +45,7 @@ def force_check(model, state) -> float:
     lmp.setup_forces()
     lmp.first_run(1)
     advance(model, ours, 1)
-    f = lmp._by_id("f")[: lmp.n]
+    f = lmp.grain_forces()
     lmp.close()
     return float(np.abs(f - ours.force).max() / np.abs(ours.force).max())
 

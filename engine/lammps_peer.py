@@ -122,10 +122,14 @@ class LammpsRun:
         order = np.argsort(ids)
         return arr[order]
 
+    def grain_forces(self) -> np.ndarray:
+        """Forces on the grains now, in our grain order."""
+        return self._by_id("f")[: self.n].copy()
+
     def setup_forces(self) -> np.ndarray:
         """Forces on the grains at the starting positions (`run 0`: no shear-history update)."""
         self.lmp.command("run 0 post no")
-        return self._by_id("f")[: self.n].copy()
+        return self.grain_forces()
 
     def run(self, steps: int) -> None:
         self.lmp.command(f"run {steps} pre no post no")

@@ -27,7 +27,8 @@ def _cell_grid(lx, ly, z_lo, z_hi, cutoff):
 
 @njit(cache=True)
 def _bin(points, lx, ly, z_lo, z_hi, ncx, ncy, ncz):
-    """Counting sort of points into cells: returns (cell_start, members, cell_of)."""
+    """Counting sort of points into cells: returns (cell_start, members), members in cell
+    order and, within a cell, in index order."""
     n = points.shape[0]
     ncell = ncx * ncy * ncz
     cell_of = np.empty(n, np.int64)
@@ -49,7 +50,7 @@ def _bin(points, lx, ly, z_lo, z_hi, ncx, ncy, ncz):
         c = cell_of[p]
         members[fill[c]] = p
         fill[c] += 1
-    return counts, members, cell_of
+    return counts, members
 
 
 @njit(cache=True)
@@ -151,8 +152,8 @@ def _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, stencil,
     loop streams memory with no minimum-image branch. Returns the two counts (a count larger
     than its buffer: call again with a bigger one)."""
     ncx, ncy, ncz = _cell_grid(lx, ly, z_lo, z_hi, cutoff)
-    g_start, g_members, _ = _bin(position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
-    b_start, b_members, _ = _bin(bead_position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
+    g_start, g_members = _bin(position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
+    b_start, b_members = _bin(bead_position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
     gx, gy, gz = _sorted_coordinates(position, g_members)
     bx, by, bz = _sorted_coordinates(bead_position, b_members)
     cut2 = cutoff * cutoff
@@ -276,7 +277,7 @@ def cell_order(position, lx, ly, z_lo, z_hi, cutoff):
     """Grains in the order of their cells (z slowest, x fastest), index order within a cell:
     numbered so, neighbours sit close in memory and a block of numbers is a slab in z."""
     ncx, ncy, ncz = _cell_grid(lx, ly, z_lo, z_hi, cutoff)
-    _, members, _ = _bin(position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
+    _, members = _bin(position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
     return members
 
 

@@ -44,6 +44,13 @@ def _replace_atomically(path: str, write) -> None:
             os.remove(tmp)
 
 
+def _param_attrs(p: Params) -> dict:
+    """Every parameter as a netCDF attribute (tuples as float arrays)."""
+    attrs = p.as_attrs()
+    attrs["snapshot_times"] = np.asarray(p.snapshot_times, float)
+    return attrs
+
+
 def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_second: float) -> xr.Dataset:
     series = {k: np.asarray(v) for k, v in rec.series.items()}
     data = {name: ("time", series[name], {"units": unit, "long_name": long})
@@ -73,8 +80,7 @@ def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_s
         "snapshot_time": ("snapshot_time", np.asarray(rec.snapshot_time, float), {"units": "t"}),
         "xyz": ("xyz", np.array(["x", "y", "z"])),
     }
-    attrs = {k: v for k, v in p.as_attrs().items()}
-    attrs["snapshot_times"] = np.asarray(p.snapshot_times, float)
+    attrs = _param_attrs(p)
     attrs.update({
         "title": "Sheared granular suspension between rough plates at constant force",
         "model": "Silbert L3 Hookean contacts with shear history (see MODEL.md)",
@@ -99,7 +105,6 @@ def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_s
         "grain_steps_per_second": steps_per_second * p.n_grains,
         "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
     })
-    attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in attrs.items()}
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -112,8 +117,7 @@ def write_run(path: str, p: Params, model: Model, state: State, rec, start, step
 
 def write_failure(path: str, p: Params, status: str, message: str) -> None:
     """A run that could not be done, as a file: the merge reports it instead of stopping."""
-    attrs = {k: (int(v) if isinstance(v, bool) else v) for k, v in p.as_attrs().items()}
-    attrs["snapshot_times"] = np.asarray(p.snapshot_times, float)
+    attrs = _param_attrs(p)
     attrs.update({"status": status, "message": message, "n_grains": p.n_grains, "phi_prime": p.phi_prime,
                   "engine_version": __version__, "source_revision": source_revision()})
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)

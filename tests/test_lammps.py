@@ -28,10 +28,10 @@ def test_forces_and_trajectory_agree_with_lammps():
     assert np.abs(f0 - ours.force).max() < 1e-8 * scale
     lmp.first_run(1)
     advance(model, ours, 1)               # first step: shear history starts, Coulomb cap applies
-    assert np.abs(lmp._by_id("f")[: lmp.n] - ours.force).max() < 1e-8 * scale
+    assert np.abs(lmp.grain_forces() - ours.force).max() < 1e-8 * scale
     lmp.run(49)
     advance(model, ours, 49)
-    assert np.abs(lmp._by_id("f")[: lmp.n] - ours.force).max() < 1e-8 * scale
+    assert np.abs(lmp.grain_forces() - ours.force).max() < 1e-8 * scale
     assert lmp.plate_velocity() == pytest.approx(ours.plate[V_PLATE], rel=1e-9)
     assert np.count_nonzero(ours.gg_shear) > 0 and np.count_nonzero(ours.gb_shear) > 0
     lmp.close()
