@@ -1,7 +1,12 @@
 """Neighbour search: cell list + Verlet lists with a skin, O(N).
 
-Two half lists in CSR form, both indexed by grain i:
-- grain-grain: for i, slots gg_start[i]..gg_start[i+1] hold partners j > i;
+Two lists in CSR form, both indexed by grain i, with rows split into blocks of
+consecutive grains (one per thread, see forces.py):
+- grain-grain: for i in block [first, last), slots gg_start[i]..gg_start[i+1]
+  hold partners j > i and j < first. A pair inside a block is listed once, in
+  the row of its lower index; a pair across blocks in both rows, so that each
+  thread adds forces to its own grains only. With one block these are half
+  lists. Who wants each pair once skips slots with j < i.
 - grain-bead: for i, slots gb_start[i]..gb_start[i+1] hold bead indices b
   (bottom beads first, then top beads).
 Each slot has a shear-history vector; a rebuild carries the history of every
@@ -14,7 +19,7 @@ the displacements since the last one use up the skin (needs_rebuild).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 
 @njit(cache=True)
@@ -27,8 +32,8 @@ def _cell_grid(lx, ly, z_lo, z_hi, cutoff):
 
 @njit(cache=True)
 def _bin(points, lx, ly, z_lo, z_hi, ncx, ncy, ncz):
-    """Counting sort of points into cells: returns (cell_start, members), members in cell
-    order and, within a cell, in index order."""
+    """Counting sort of points into cells: returns (cell_start, members, cell_of), members
+    in cell order and, within a cell, in index order."""
     n = points.shape[0]
     ncell = ncx * ncy * ncz
     cell_of = np.empty(n, np.int64)
@@ -50,7 +55,7 @@ def _bin(points, lx, ly, z_lo, z_hi, ncx, ncy, ncz):
         c = cell_of[p]
         members[fill[c]] = p
         fill[c] += 1
-    return counts, members
+    return counts, members, cell_of
 
 
 @njit(cache=True)
@@ -60,31 +65,6 @@ def _min_image(d, l):
     if d < -0.5 * l:
         return d + l
     return d
-
-
-# the 13 neighbour cells "after" a cell: each unordered pair of neighbouring cells once
-HALF_STENCIL = np.array([(dx, dy, 1) for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
-                        + [(dx, 1, 0) for dx in (-1, 0, 1)] + [(1, 0, 0)], dtype=np.int64)
-
-
-@njit(cache=True)
-def _csr_by_row(rows, partners, images, count, n):
-    """Counting sort of `count` (row, partner, image) entries into CSR by row, keeping order."""
-    start = np.zeros(n + 1, np.int64)
-    for k in range(count):
-        start[rows[k] + 1] += 1
-    for i in range(n):
-        start[i + 1] += start[i]
-    fill = start[:-1].copy()
-    out = np.empty(count, np.int64)
-    out_images = np.empty((count, 2))
-    for k in range(count):
-        r = rows[k]
-        out[fill[r]] = partners[k]
-        out_images[fill[r], 0] = images[k, 0]
-        out_images[fill[r], 1] = images[k, 1]
-        fill[r] += 1
-    return start, out, out_images
 
 
 @njit(cache=True, inline="always")
@@ -97,148 +77,234 @@ def _wrap(c, n, length):
     return c, 0.0
 
 
-@njit(cache=True)
-def _sorted_coordinates(points, members):
-    m = members.shape[0]
-    xs = np.empty(m)
-    ys = np.empty(m)
-    zs = np.empty(m)
-    for k in range(m):
-        p = members[k]
-        xs[k] = points[p, 0]
-        ys[k] = points[p, 1]
-        zs[k] = points[p, 2]
-    return xs, ys, zs
-
-
 @njit(cache=True, inline="always")
-def _pairs_between(xs, ys, zs, members, a0, a1, ox, oy, oz, om, b0, b1, sx, sy, cut2, same,
-                   rows, partners, images, count, row_is_min):
-    """Pairs closer than cutoff between points a0..a1 of one cell and b0..b1 of another, with
-    separation x_a - x_b - (sx, sy); `same`: the two are one cell, each pair once.
-    Row/partner: (min, max) grain indices if row_is_min, else (first cell's, second cell's);
-    the image is the shift to subtract from x_row - x_partner."""
-    capacity = rows.shape[0]
-    for ma in range(a0, a1):
-        xa = xs[ma] - sx
-        ya = ys[ma] - sy
-        za = zs[ma]
-        for mb in range(ma + 1 if same else b0, b1):
-            dx = xa - ox[mb]
-            dy = ya - oy[mb]
-            dz = za - oz[mb]
-            if dx * dx + dy * dy + dz * dz < cut2:
-                if count < capacity:
-                    p = members[ma]
-                    q = om[mb]
-                    sign = 1.0
-                    if row_is_min and q < p:
-                        p, q = q, p
-                        sign = -1.0
-                    rows[count] = p
-                    partners[count] = q
-                    images[count, 0] = sign * sx
-                    images[count, 1] = sign * sy
+def _stencil(c, ncx, ncy, ncz, lx, ly, near_cells, near_shift):
+    """The 27 cells around cell c (itself included; fewer at the z ends) as runs of cells
+    consecutive in x, whose contents are consecutive in cell order: run s is cells
+    near_cells[s, 0] .. near_cells[s, 1] - 1, and near_shift[s] the (x, y) shift to add to
+    their contents' positions for the images next to c. Returns the number of runs."""
+    cx = c % ncx
+    cy = (c // ncx) % ncy
+    cz = c // (ncx * ncy)
+    count = 0
+    for dzc in range(-1, 2):
+        zc = cz + dzc
+        if zc < 0 or zc >= ncz:
+            continue
+        for dyc in range(-1, 2):
+            yc, sy = _wrap(cy + dyc, ncy, ly)
+            row = (zc * ncy + yc) * ncx
+            lo = max(cx - 1, 0)
+            hi = min(cx + 2, ncx)
+            near_cells[count, 0] = row + lo
+            near_cells[count, 1] = row + hi
+            near_shift[count, 0] = 0.0
+            near_shift[count, 1] = sy
+            count += 1
+            if cx == 0:            # the cell beyond x = 0 is the last of the row, shifted by -lx
+                near_cells[count, 0] = row + ncx - 1
+                near_cells[count, 1] = row + ncx
+                near_shift[count, 0] = -lx
+                near_shift[count, 1] = sy
+                count += 1
+            elif cx == ncx - 1:    # the one beyond x = lx the first, shifted by +lx
+                near_cells[count, 0] = row
+                near_cells[count, 1] = row + 1
+                near_shift[count, 0] = lx
+                near_shift[count, 1] = sy
                 count += 1
     return count
 
 
-@njit(cache=True)
-def _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, stencil, gg_rows, gg_partners,
-                   gg_images, gb_rows, gb_partners, gb_images):
-    """All grain-grain pairs (own cell + 13-cell half stencil, each pair once) and grain-bead
-    pairs (27 cells around each bead cell) closer than cutoff, looping over pairs of cells.
-    Coordinates are copied in cell order, and wrapped cells carry an image shift, so the inner
-    loop streams memory with no minimum-image branch. Returns the two counts (a count larger
-    than its buffer: call again with a bigger one)."""
-    ncx, ncy, ncz = _cell_grid(lx, ly, z_lo, z_hi, cutoff)
-    g_start, g_members = _bin(position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
-    b_start, b_members = _bin(bead_position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
-    gx, gy, gz = _sorted_coordinates(position, g_members)
-    bx, by, bz = _sorted_coordinates(bead_position, b_members)
-    cut2 = cutoff * cutoff
-    n_gg = 0
-    n_gb = 0
-    for cz in range(ncz):
-        for cy in range(ncy):
-            for cx in range(ncx):
-                c = (cz * ncy + cy) * ncx + cx
-                a0 = g_start[c]
-                a1 = g_start[c + 1]
-                if a1 > a0:
-                    n_gg = _pairs_between(gx, gy, gz, g_members, a0, a1, gx, gy, gz, g_members, a0, a1, 0.0, 0.0,
-                                          cut2, True, gg_rows, gg_partners, gg_images, n_gg, True)
-                    for s in range(stencil.shape[0]):
-                        zc = cz + stencil[s, 2]
-                        if zc >= ncz:
-                            continue
-                        yc, sy = _wrap(cy + stencil[s, 1], ncy, ly)
-                        xc, sx = _wrap(cx + stencil[s, 0], ncx, lx)
-                        other = (zc * ncy + yc) * ncx + xc
-                        n_gg = _pairs_between(gx, gy, gz, g_members, a0, a1, gx, gy, gz, g_members,
-                                              g_start[other], g_start[other + 1], sx, sy, cut2, False,
-                                              gg_rows, gg_partners, gg_images, n_gg, True)
-                c0 = b_start[c]
-                c1 = b_start[c + 1]
-                if c1 == c0:
-                    continue
-                for dzc in range(-1, 2):
-                    zc = cz + dzc
-                    if zc < 0 or zc >= ncz:
-                        continue
-                    for dyc in range(-1, 2):
-                        yc, sy = _wrap(cy + dyc, ncy, ly)
-                        for dxc in range(-1, 2):
-                            xc, sx = _wrap(cx + dxc, ncx, lx)
-                            other = (zc * ncy + yc) * ncx + xc
-                            # grains of the neighbour cell against the beads of this one
-                            n_gb = _pairs_between(gx, gy, gz, g_members, g_start[other], g_start[other + 1],
-                                                  bx, by, bz, b_members, c0, c1, -sx, -sy, cut2, False,
-                                                  gb_rows, gb_partners, gb_images, n_gb, False)
-    return n_gg, n_gb
+@njit(cache=True, parallel=True)
+def _collect_rows(bounds, position, cell_of, cell_start, bead_position, bead_cell_start, bead_members, bead_layers,
+                  ncx, ncy, ncz, lx, ly, cut2, near_cells, near_shift, gg_cap, gg_len, gg_j, gg_image,
+                  gb_cap, gb_len, gb_b, gb_image, gg_count, gb_count):
+    """Rows of both lists, block by block (one thread each), for grains numbered in cell
+    order (the members of cell c are grains cell_start[c] .. cell_start[c + 1] - 1): for
+    grain i of block [first, last), grain partners j > i and j < first (a pair across
+    blocks is listed in both rows, so that a thread only ever adds force to its own
+    grains), then beads; all closer than the cutoff, found in the 27 cells around i's.
+    Block t writes its slots from gg_cap[t] on (and gb_cap[t]) and counts them in
+    gg_count[t]; slots beyond its room gg_cap[t + 1] are counted, not written (the caller
+    then retries with more room). near_cells[t], near_shift[t]: the thread's scratch.
+    Candidates are written before they are tested and kept by advancing the count: no
+    unpredictable branch in the inner loops."""
+    for t in prange(bounds.shape[0] - 1):
+        first = bounds[t]
+        last = bounds[t + 1]
+        at = gg_cap[t]
+        end = gg_cap[t + 1]
+        at_b = gb_cap[t]
+        end_b = gb_cap[t + 1]
+        c_first = cell_of[first] if last > first else 0
+        c_last = cell_of[last - 1] if last > first else -1
+        for c in range(c_first, c_last + 1):
+            r0 = max(cell_start[c], first)
+            r1 = min(cell_start[c + 1], last)
+            if r1 <= r0:
+                continue
+            cz = c // (ncx * ncy)
+            near_beads = (bead_layers[cz] > 0 or (cz > 0 and bead_layers[cz - 1] > 0)
+                          or (cz < ncz - 1 and bead_layers[cz + 1] > 0))
+            ns = _stencil(c, ncx, ncy, ncz, lx, ly, near_cells[t], near_shift[t])
+            for i in range(r0, r1):
+                xi = position[i, 0]
+                yi = position[i, 1]
+                zi = position[i, 2]
+                row_start = at
+                for s in range(ns):
+                    m0 = cell_start[near_cells[t, s, 0]]
+                    m1 = cell_start[near_cells[t, s, 1]]
+                    sx = near_shift[t, s, 0]
+                    sy = near_shift[t, s, 1]
+                    # the partners this row lists: members m < first, then m > i
+                    for part in range(2):
+                        lo = m0 if part == 0 else max(m0, i + 1)
+                        hi = min(m1, first) if part == 0 else m1
+                        for m in range(lo, hi):
+                            dx = xi - position[m, 0] - sx
+                            dy = yi - position[m, 1] - sy
+                            dz = zi - position[m, 2]
+                            if at < end:
+                                gg_j[at] = m
+                                gg_image[at, 0] = sx
+                                gg_image[at, 1] = sy
+                            at += dx * dx + dy * dy + dz * dz < cut2
+                gg_len[i] = at - row_start
+                row_start = at_b
+                if near_beads:
+                    for s in range(ns):
+                        sx = near_shift[t, s, 0]
+                        sy = near_shift[t, s, 1]
+                        for m in range(bead_cell_start[near_cells[t, s, 0]], bead_cell_start[near_cells[t, s, 1]]):
+                            b = bead_members[m]
+                            dx = xi - bead_position[b, 0] - sx
+                            dy = yi - bead_position[b, 1] - sy
+                            dz = zi - bead_position[b, 2]
+                            if at_b < end_b:
+                                gb_b[at_b] = b
+                                gb_image[at_b, 0] = sx
+                                gb_image[at_b, 1] = sy
+                            at_b += dx * dx + dy * dy + dz * dz < cut2
+                gb_len[i] = at_b - row_start
+        gg_count[t] = at - gg_cap[t]
+        gb_count[t] = at_b - gb_cap[t]
+
+
+@njit(cache=True, parallel=True)
+def _compact(bounds, cap, count, row_len, partner, image):
+    """CSR arrays (start, partner, image) from the blocks' slots of _collect_rows."""
+    n_blocks = bounds.shape[0] - 1
+    n = row_len.shape[0]
+    offset = np.zeros(n_blocks + 1, np.int64)
+    for t in range(n_blocks):
+        offset[t + 1] = offset[t] + count[t]
+    start = np.empty(n + 1, np.int64)
+    start[n] = offset[n_blocks]
+    out = np.empty(offset[n_blocks], np.int64)
+    out_image = np.empty((offset[n_blocks], 2))
+    for t in prange(n_blocks):
+        s = offset[t]
+        for i in range(bounds[t], bounds[t + 1]):
+            start[i] = s
+            s += row_len[i]
+        for k in range(count[t]):
+            out[offset[t] + k] = partner[cap[t] + k]
+            out_image[offset[t] + k, 0] = image[cap[t] + k, 0]
+            out_image[offset[t] + k, 1] = image[cap[t] + k, 1]
+    return start, out, out_image
 
 
 @njit(cache=True)
-def build_lists_with_images(position, bead_position, lx, ly, z_lo, z_hi, cutoff):
-    """Half lists of all grain-grain and grain-bead pairs closer than cutoff, for points
-    wrapped into the box. Returns gg_start (N+1), gg_j (partners j > i in row i), gg_image,
-    gb_start (N+1), gb_b, gb_image; an image (k, 2) is the (x, y) shift such that the
-    pair's separation is x_row - x_partner - image, valid while nothing is re-wrapped.
-    One pass over the cells, into buffers sized from a density estimate (a second pass,
-    with exact buffers, only if they were too small).
-    """
+def _capacities(bounds, per_row, extra, exact):
+    """Slot offsets of each block: per_row slots a row plus extra, or exact counts."""
+    n_blocks = bounds.shape[0] - 1
+    cap = np.zeros(n_blocks + 1, np.int64)
+    for t in range(n_blocks):
+        room = exact[t] if exact[t] >= 0 else per_row * (bounds[t + 1] - bounds[t]) + extra
+        cap[t + 1] = cap[t] + room
+    return cap
+
+
+@njit(cache=True)
+def build_cell_ordered(position, cell_of, cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, bounds):
+    """The lists for grains numbered in cell order (cell_of, cell_start: their cells and
+    each cell's first grain, from cell_bins), rows split into the blocks `bounds`. Returns
+    gg_start (N+1), gg_j, gg_image, gb_start (N+1), gb_b, gb_image; an image (k, 2) is the
+    (x, y) shift such that the pair's separation is x_row - x_partner - image, valid while
+    nothing is re-wrapped. One pass into buffers sized from a density estimate, a second
+    with exact room only if they were too small."""
     n = position.shape[0]
-    gg_rows = np.empty(8 * n + 16, np.int64)
-    gg_partners = np.empty(8 * n + 16, np.int64)
-    gg_images = np.empty((8 * n + 16, 2))
-    gb_rows = np.empty(2 * n + 16, np.int64)
-    gb_partners = np.empty(2 * n + 16, np.int64)
-    gb_images = np.empty((2 * n + 16, 2))
-    n_gg, n_gb = _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, HALF_STENCIL,
-                                gg_rows, gg_partners, gg_images, gb_rows, gb_partners, gb_images)
-    if n_gg > gg_rows.shape[0] or n_gb > gb_rows.shape[0]:
-        gg_rows = np.empty(n_gg, np.int64)
-        gg_partners = np.empty(n_gg, np.int64)
-        gg_images = np.empty((n_gg, 2))
-        gb_rows = np.empty(n_gb, np.int64)
-        gb_partners = np.empty(n_gb, np.int64)
-        gb_images = np.empty((n_gb, 2))
-        _collect_pairs(position, bead_position, lx, ly, z_lo, z_hi, cutoff, HALF_STENCIL,
-                       gg_rows, gg_partners, gg_images, gb_rows, gb_partners, gb_images)
-    gg_start, gg_j, gg_image = _csr_by_row(gg_rows, gg_partners, gg_images, n_gg, n)
-    gb_start, gb_b, gb_image = _csr_by_row(gb_rows, gb_partners, gb_images, n_gb, n)
+    n_blocks = bounds.shape[0] - 1
+    ncx, ncy, ncz = _cell_grid(lx, ly, z_lo, z_hi, cutoff)
+    b_start, b_members, b_cell = _bin(bead_position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
+    bead_layers = np.zeros(ncz, np.int64)
+    for b in range(b_cell.shape[0]):
+        bead_layers[b_cell[b] // (ncx * ncy)] += 1
+    near_cells = np.empty((n_blocks, 18, 2), np.int64)
+    near_shift = np.empty((n_blocks, 18, 2))
+    gg_len = np.empty(n, np.int64)
+    gb_len = np.empty(n, np.int64)
+    gg_count = np.full(n_blocks, -1, np.int64)
+    gb_count = np.full(n_blocks, -1, np.int64)
+    for attempt in range(2):
+        gg_cap = _capacities(bounds, 8, 64, gg_count)
+        gb_cap = _capacities(bounds, 3, 64, gb_count)
+        gg_j = np.empty(gg_cap[n_blocks], np.int64)
+        gg_image = np.empty((gg_cap[n_blocks], 2))
+        gb_b = np.empty(gb_cap[n_blocks], np.int64)
+        gb_image = np.empty((gb_cap[n_blocks], 2))
+        _collect_rows(bounds, position, cell_of, cell_start, bead_position, b_start, b_members, bead_layers,
+                      ncx, ncy, ncz, lx, ly, cutoff * cutoff, near_cells, near_shift, gg_cap, gg_len, gg_j, gg_image,
+                      gb_cap, gb_len, gb_b, gb_image, gg_count, gb_count)
+        fits = True
+        for t in range(n_blocks):
+            fits = fits and gg_count[t] <= gg_cap[t + 1] - gg_cap[t] and gb_count[t] <= gb_cap[t + 1] - gb_cap[t]
+        if fits:
+            break
+    gg_start, gg_j, gg_image = _compact(bounds, gg_cap, gg_count, gg_len, gg_j, gg_image)
+    gb_start, gb_b, gb_image = _compact(bounds, gb_cap, gb_count, gb_len, gb_b, gb_image)
     return gg_start, gg_j, gg_image, gb_start, gb_b, gb_image
 
 
 @njit(cache=True)
 def build_lists(position, bead_position, lx, ly, z_lo, z_hi, cutoff):
-    """The lists of build_lists_with_images without the images (for minimum-image users)."""
-    gg_start, gg_j, _, gb_start, gb_b, _ = build_lists_with_images(position, bead_position, lx, ly, z_lo, z_hi,
-                                                                   cutoff)
+    """Half lists for grains in any order, points wrapped into the box: each grain pair
+    once, in the row of its lower index; no images (for minimum-image users). Built in
+    cell order, then numbered back."""
+    n = position.shape[0]
+    cell_start, order, cell_of = cell_bins(position, lx, ly, z_lo, z_hi, cutoff)
+    ordered = np.empty_like(position)
+    for m in range(n):
+        ordered[m] = position[order[m]]
+    s_start, s_j, _, s_gb_start, s_gb_b, _ = build_cell_ordered(
+        ordered, cell_of[order], cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, np.array([0, n], np.int64))
+    # slot m is grain order[m]: each pair goes to the row of its lower grain number
+    gg_start = np.zeros(n + 1, np.int64)
+    gb_start = np.zeros(n + 1, np.int64)
+    for m in range(n):
+        gb_start[order[m] + 1] = s_gb_start[m + 1] - s_gb_start[m]
+        for k in range(s_start[m], s_start[m + 1]):
+            gg_start[min(order[m], order[s_j[k]]) + 1] += 1
+    for i in range(n):
+        gg_start[i + 1] += gg_start[i]
+        gb_start[i + 1] += gb_start[i]
+    fill = gg_start[:-1].copy()
+    gg_j = np.empty(gg_start[n], np.int64)
+    gb_b = np.empty(gb_start[n], np.int64)
+    for m in range(n):
+        p = order[m]
+        gb_b[gb_start[p]:gb_start[p + 1]] = s_gb_b[s_gb_start[m]:s_gb_start[m + 1]]
+        for k in range(s_start[m], s_start[m + 1]):
+            q = order[s_j[k]]
+            row = min(p, q)
+            gg_j[fill[row]] = max(p, q)
+            fill[row] += 1
     return gg_start, gg_j, gb_start, gb_b
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _find(start, partner, row, p):
     for m in range(start[row], start[row + 1]):
         if partner[m] == p:
@@ -246,58 +312,109 @@ def _find(start, partner, row, p):
     return -1
 
 
-@njit(cache=True)
-def carry_history(old_start, old_partner, old_shear, new_start, new_partner, old_index, partners_are_grains):
-    """Shear history for the new list: each pair's old vector if it was listed, else zero.
+@njit(cache=True, parallel=True)
+def carry_history(old_start, old_partner, old_shear, new_start, new_partner, old_index, partners_are_grains,
+                  bounds):
+    """Shear history for the new list: each pair's old vector if it was listed, else zero;
+    rows in the blocks `bounds`, a thread each.
 
     The grains may have been renumbered: new grain i was old grain old_index[i]. For
-    grain-grain lists a pair may then sit in the other grain's old row: there its vector,
-    seen from the other grain, has the opposite sign.
+    grain-grain lists a pair may then sit only in the other grain's old row: there its
+    vector, seen from the other grain, has the opposite sign.
     """
     new_shear = np.zeros((new_partner.shape[0], 3))
-    n = new_start.shape[0] - 1
-    for i in range(n):
-        oi = old_index[i]
-        for k in range(new_start[i], new_start[i + 1]):
-            oj = old_index[new_partner[k]] if partners_are_grains else new_partner[k]
-            m = _find(old_start, old_partner, oi, oj)
-            sign = 1.0
-            if m < 0 and partners_are_grains:
-                m = _find(old_start, old_partner, oj, oi)
-                sign = -1.0
-            if m >= 0:
-                new_shear[k, 0] = sign * old_shear[m, 0]
-                new_shear[k, 1] = sign * old_shear[m, 1]
-                new_shear[k, 2] = sign * old_shear[m, 2]
+    for t in prange(bounds.shape[0] - 1):
+        for i in range(bounds[t], bounds[t + 1]):
+            oi = old_index[i]
+            for k in range(new_start[i], new_start[i + 1]):
+                oj = old_index[new_partner[k]] if partners_are_grains else new_partner[k]
+                m = _find(old_start, old_partner, oi, oj)
+                sign = 1.0
+                if m < 0 and partners_are_grains:
+                    m = _find(old_start, old_partner, oj, oi)
+                    sign = -1.0
+                if m >= 0:
+                    new_shear[k, 0] = sign * old_shear[m, 0]
+                    new_shear[k, 1] = sign * old_shear[m, 1]
+                    new_shear[k, 2] = sign * old_shear[m, 2]
     return new_shear
 
 
+# The work of a step, in units of half a list slot out of contact (about 2.5 ns here), as
+# measured on two blocks of the study's box: a slot out of contact 2, a contact 10 more, a
+# grain's own work (zeroing, backstops, kicks, drift, rebuild test) 5.
+SLOT_COST = 2
+CONTACT_COST = 10
+GRAIN_COST = 5
+
+
+@njit(cache=True, inline="always")
+def _row_cost(start, shear, row):
+    cost = 0
+    for k in range(start[row], start[row + 1]):
+        cost += SLOT_COST
+        if shear[k, 0] != 0.0 or shear[k, 1] != 0.0 or shear[k, 2] != 0.0:
+            cost += CONTACT_COST
+    return cost
+
+
 @njit(cache=True)
-def cell_order(position, lx, ly, z_lo, z_hi, cutoff):
-    """Grains in the order of their cells (z slowest, x fastest), index order within a cell:
-    numbered so, neighbours sit close in memory and a block of numbers is a slab in z."""
+def balanced_blocks(gg_start, gg_shear, gb_start, gb_shear, order, n_blocks):
+    """Block bounds for the grains renumbered by `order` (new grain i was old grain
+    order[i]) that split the work of a step into n_blocks nearly equal parts; a grain's
+    work is estimated from its rows in the old lists (slots, and contacts: slots with a
+    shear history)."""
+    n = order.shape[0]
+    listed = gg_start.shape[0] == n + 1
+    cost = np.full(n, GRAIN_COST, np.int64)
+    if listed:
+        for i in range(n):
+            o = order[i]
+            cost[i] += _row_cost(gg_start, gg_shear, o) + _row_cost(gb_start, gb_shear, o)
+    total = cost.sum()
+    bounds = np.full(n_blocks + 1, n, np.int64)
+    bounds[0] = 0
+    acc = 0
+    b = 1
+    for i in range(n):
+        acc += cost[i]
+        while b < n_blocks and acc * n_blocks >= total * b:
+            bounds[b] = i + 1
+            b += 1
+    return bounds
+
+
+@njit(cache=True)
+def cell_bins(position, lx, ly, z_lo, z_hi, cutoff):
+    """(cell_start, members, cell_of) of the grains in the list grid: members are the grains
+    in the order of their cells (z slowest, x fastest), index order within a cell. Numbered
+    so, neighbours sit close in memory and a block of numbers is a slab in z."""
     ncx, ncy, ncz = _cell_grid(lx, ly, z_lo, z_hi, cutoff)
-    _, members = _bin(position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
-    return members
+    return _bin(position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
 
 
 @njit(cache=True)
-def displacement_measures(px, py, pz, rx, ry, rz, dx_plate, lx, ly, skin, z_bot, z_top, reach_bot, reach_top):
-    """For one grain at p that was at r at the last build: (|dr - u(z_r)|^2, whether it moved
-    more than skin relative to a plate whose beads it could reach). See needs_rebuild."""
+def displacement_measures(px, py, pz, rx, ry, rz, dx_plate, lx, ly, z_bot, z_top, reach_bot, reach_top):
+    """For one grain at p that was at r at the last build: |dr - u(z_r)|^2, and |dr|^2 if it
+    could reach the bottom plate's beads, |dr - dX e_x|^2 if the top plate's (else 0). See
+    needs_rebuild."""
     dx = _min_image(px - rx, lx)
     dy = _min_image(py - ry, ly)
     dz = pz - rz
     frac = min(max((rz - z_bot) / (z_top - z_bot), 0.0), 1.0)
     ex = dx - dx_plate * frac
-    too_far = ((rz < reach_bot and dx * dx + dy * dy + dz * dz > skin * skin)
-               or (rz > reach_top and (dx - dx_plate) ** 2 + dy * dy + dz * dz > skin * skin))
-    return ex * ex + dy * dy + dz * dz, too_far
+    d2_bot = dx * dx + dy * dy + dz * dz if rz < reach_bot else 0.0
+    d2_top = (dx - dx_plate) ** 2 + dy * dy + dz * dz if rz > reach_top else 0.0
+    return ex * ex + dy * dy + dz * dz, d2_bot, d2_top
 
 
 @njit(cache=True)
-def rebuild_due(d_max2, too_far, dx_plate, z_bot, z_top, cutoff, skin):
-    return too_far or 2.0 * np.sqrt(d_max2) + abs(dx_plate) / (z_top - z_bot) * cutoff > skin
+def rebuild_due(d2_affine, d2_bot, d2_top, dx_error, dx_plate, z_bot, z_top, cutoff, skin):
+    """The test of needs_rebuild from the largest displacement measures, when these were
+    taken with a plate displacement off by at most dx_error from the true dx_plate."""
+    d = np.sqrt(d2_affine) + dx_error
+    return (np.sqrt(d2_bot) > skin or np.sqrt(d2_top) + dx_error > skin
+            or 2.0 * d + abs(dx_plate) / (z_top - z_bot) * cutoff > skin)
 
 
 @njit(cache=True)
@@ -313,12 +430,14 @@ def needs_rebuild(position, ref_position, dx_plate, lx, ly, skin, cutoff, z_bot,
     grain that was within reach of a plate's beads (z below reach_bot, above reach_top) may
     move by at most skin relative to that plate.
     """
-    d_max2 = 0.0
+    d2 = 0.0
+    d2_bot = 0.0
+    d2_top = 0.0
     for i in range(position.shape[0]):
-        d2, too_far = displacement_measures(position[i, 0], position[i, 1], position[i, 2], ref_position[i, 0],
-                                            ref_position[i, 1], ref_position[i, 2], dx_plate, lx, ly, skin,
-                                            z_bot, z_top, reach_bot, reach_top)
-        if too_far:
-            return True
-        d_max2 = max(d_max2, d2)
-    return rebuild_due(d_max2, False, dx_plate, z_bot, z_top, cutoff, skin)
+        a, b, c = displacement_measures(position[i, 0], position[i, 1], position[i, 2], ref_position[i, 0],
+                                        ref_position[i, 1], ref_position[i, 2], dx_plate, lx, ly,
+                                        z_bot, z_top, reach_bot, reach_top)
+        d2 = max(d2, a)
+        d2_bot = max(d2_bot, b)
+        d2_top = max(d2_top, c)
+    return rebuild_due(d2, d2_bot, d2_top, 0.0, dx_plate, z_bot, z_top, cutoff, skin)

@@ -82,7 +82,8 @@ def mean_psi6(position, lx, ly, layer_dz=PSI6_LAYER_DZ, cutoff=PSI6_CUTOFF):
 @njit(cache=True)
 def contact_stats(position, bead_position, gg_start, gg_j, gb_start, gb_b, lx, ly,
                   wall_lo, wall_hi, walls, radius, bead_radius):
-    """(largest overlap, grain-grain contacts, grain-bead contacts, grain-wall contacts)."""
+    """(largest overlap, grain-grain contacts, grain-bead contacts, grain-wall contacts).
+    A pair listed in both its rows (across threads' blocks) is counted once."""
     worst = 0.0
     n_gg = 0
     n_gb = 0
@@ -90,6 +91,8 @@ def contact_stats(position, bead_position, gg_start, gg_j, gb_start, gb_b, lx, l
     for i in range(position.shape[0]):
         for k in range(gg_start[i], gg_start[i + 1]):
             j = gg_j[k]
+            if j < i:
+                continue
             dx = _min_image(position[i, 0] - position[j, 0], lx)
             dy = _min_image(position[i, 1] - position[j, 1], ly)
             dz = position[i, 2] - position[j, 2]

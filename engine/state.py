@@ -78,7 +78,8 @@ class State:
     ref_position: np.ndarray    # (N, 3) grain positions at the last list build
     grain_id: np.ndarray        # (N,) original number of the grain in each slot (slots are
                                 # renumbered in cell order at list builds)
-    gg_start: np.ndarray        # grain-grain half list (neighbours.py): rows, partners,
+    list_blocks: np.ndarray     # (threads + 1,) the rows of each thread's block of the lists
+    gg_start: np.ndarray        # grain-grain list (neighbours.py): rows, partners,
     gg_j: np.ndarray
     gg_image: np.ndarray        # periodic image shifts,
     gg_shear: np.ndarray        # and shear history s (d) per slot
@@ -127,7 +128,7 @@ class State:
                    omega=z.copy(), force=z.copy(), torque=z.copy(), plate=np.zeros(4),
                    bead_position=model.plates.bead_positions(0.0, model.lx),
                    ref_position=np.array(position, dtype=np.float64),
-                   grain_id=np.arange(n),
+                   grain_id=np.arange(n), list_blocks=np.array([0, n], np.int64),
                    gg_start=empty_i.copy(), gg_j=np.zeros(0, np.int64), gg_image=np.zeros((0, 2)),
                    gg_shear=np.zeros((0, 3)), gb_start=empty_i.copy(), gb_b=np.zeros(0, np.int64),
                    gb_image=np.zeros((0, 2)), gb_shear=np.zeros((0, 3)))

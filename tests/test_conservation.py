@@ -63,7 +63,9 @@ def test_energy_error_is_second_order_in_dt():
     dts = np.array([4e-5, 2e-5, 1e-5])
     runs = [_energy_spread(dt) for dt in dts]
     spreads = np.array([r[0] for r in runs])
-    assert all(r[1].gg_start[-1] == 50 for r in runs)      # 25 grains, 4 contacts each, all listed
+    for _, s in runs:      # 25 grains, 4 contacts each, all listed (each pair once: skip copies, j < i)
+        rows = np.repeat(np.arange(s.n_grains), np.diff(s.gg_start))
+        assert np.count_nonzero(s.gg_j > rows) == 50
     slope = np.polyfit(np.log(dts), np.log(spreads), 1)[0]
     assert spreads[-1] < 1e-6
     assert 1.8 < slope < 2.2, (slope, spreads)

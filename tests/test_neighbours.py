@@ -4,7 +4,7 @@ import pytest
 
 from conftest import free_model, make_state
 from engine.integrate import advance
-from engine.neighbours import build_lists, carry_history
+from engine.neighbours import build_cell_ordered, build_lists, carry_history, cell_bins
 
 
 def _brute_pairs(pos, beads, lx, ly, cutoff):
@@ -41,13 +41,40 @@ def test_cell_lists_match_brute_force(seed):
     assert len(gg_j) == len(gg) and len(gb_b) == len(gb)     # each pair once
 
 
+def test_blocked_lists_list_pairs_across_blocks_in_both_rows():
+    """Rows split into blocks (one per thread): a pair inside a block once, in the row of its
+    lower index; a pair across blocks in both rows; every slot's image gives the pair's
+    true separation."""
+    rng = np.random.default_rng(3)
+    lx, ly, z_lo, z_hi, cutoff = 7.3, 5.9, -1.0, 6.0, 1.3
+    pos = rng.uniform([0, 0, z_lo], [lx, ly, z_hi], (300, 3))
+    beads = rng.uniform([0, 0, z_lo], [lx, ly, z_lo + 1.0], (80, 3))
+    cell_start, order, cell_of = cell_bins(pos, lx, ly, z_lo, z_hi, cutoff)
+    pos, cell_of = pos[order], cell_of[order]          # grains numbered in cell order
+    bounds = np.array([0, 90, 91, 240, 300])
+    start, j, image, gb_start, gb_b, gb_image = build_cell_ordered(pos, cell_of, cell_start, beads, lx, ly, z_lo,
+                                                                   z_hi, cutoff, bounds)
+    gg, gb = _brute_pairs(pos, beads, lx, ly, cutoff)
+    block = np.searchsorted(bounds, np.arange(300), side="right") - 1
+    expected = gg | {(q, p) for p, q in gg if block[p] != block[q]}
+    assert _as_set(start, j) == expected and len(j) == len(expected)
+    assert _as_set(gb_start, gb_b) == gb and len(gb_b) == len(gb)
+    rows = np.repeat(np.arange(300), np.diff(start))
+    sep = pos[rows, :2] - pos[j, :2] - image
+    sep = np.hypot(np.hypot(sep[:, 0], sep[:, 1]), pos[rows, 2] - pos[j, 2])
+    assert sep.max() < cutoff
+    rows = np.repeat(np.arange(300), np.diff(gb_start))
+    sep = pos[rows, :2] - beads[gb_b, :2] - gb_image
+    assert np.hypot(np.hypot(sep[:, 0], sep[:, 1]), pos[rows, 2] - beads[gb_b, 2]).max() < cutoff
+
+
 def test_carry_history_keeps_surviving_pairs_only():
     old_start = np.array([0, 2, 3, 3])
     old_j = np.array([1, 2, 2])
     old_shear = np.array([[1.0, 0, 0], [2.0, 0, 0], [3.0, 0, 0]])
     new_start = np.array([0, 1, 2, 2])
     new_j = np.array([2, 2])          # pair (0, 1) gone, (0, 2) and (1, 2) survive
-    new = carry_history(old_start, old_j, old_shear, new_start, new_j, np.arange(3), True)
+    new = carry_history(old_start, old_j, old_shear, new_start, new_j, np.arange(3), True, np.array([0, 3]))
     np.testing.assert_array_equal(new[:, 0], [2.0, 3.0])
 
 
@@ -86,9 +113,9 @@ def test_carry_history_follows_renumbering_and_flips_sign():
     new_start = np.array([0, 1, 1, 1])
     new_j = np.array([1])
     old_index = np.array([1, 0, 2])          # new grain 0 was old grain 1, and so on
-    new = carry_history(old_start, old_j, old_shear, new_start, new_j, old_index, True)
+    new = carry_history(old_start, old_j, old_shear, new_start, new_j, old_index, True, np.array([0, 3]))
     np.testing.assert_array_equal(new[0], [-1.0, 2.0, -3.0])
     # grain-bead lists: partners are beads, never renumbered, never flipped
     new = carry_history(np.array([0, 0, 1, 1]), np.array([7]), old_shear, np.array([0, 1, 1, 1]),
-                        np.array([7]), old_index, False)
+                        np.array([7]), old_index, False, np.array([0, 3]))
     np.testing.assert_array_equal(new[0], old_shear[0])
