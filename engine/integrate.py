@@ -96,7 +96,7 @@ def _rebuild(position, velocity, omega, grain_id, ref_position, bead_position, t
     plate[X_PLATE_AT_BUILD] = plate[X_PLATE]
     _move_top_beads(bead_position, _wrapped_top_base(top_base_x, plate, lx), n_bottom, plate)
     cell_start, order, cell_of = cell_bins(position, lx, ly, z_lo, z_hi, cutoff)
-    bounds = balanced_blocks(gg_start, gg_shear, gb_start, gb_shear, order, n_blocks)
+    bounds = balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks)
     new_cell = np.empty_like(cell_of)
     _renumber(order, position, velocity, omega, grain_id, ref_position, new_cell, cell_of)
     ng_start, ng_j, ng_image, nb_start, nb_b, nb_image = build_cell_ordered(

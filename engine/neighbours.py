@@ -340,26 +340,26 @@ def carry_history(old_start, old_partner, old_shear, new_start, new_partner, old
     return new_shear
 
 
-# The work of a step, in units of half a list slot out of contact (about 2.5 ns here), as
-# measured on two blocks of the study's box: a slot out of contact 2, a contact 10 more, a
-# grain's own work (zeroing, backstops, kicks, drift, rebuild test) 5.
-SLOT_COST = 2
-CONTACT_COST = 10
-GRAIN_COST = 5
+# The work of a step, in units of about 0.9 ns: fitted to the time of each thread's block
+# in the study's box (16 x 16 x 8, phi = 0.5, F = 4e4) over random splits (2 % rms).
+GG_SLOT_COST = 2        # a grain-grain slot
+GG_CONTACT_COST = 44    # more for a grain-grain slot in contact (with a shear history)
+GB_SLOT_COST = 12       # a grain-bead slot, in contact or not
+GRAIN_COST = 16         # a grain's own work: zeroing, backstops, kicks, drift, rebuild test
 
 
 @njit(cache=True, inline="always")
-def _row_cost(start, shear, row):
+def _gg_row_cost(start, shear, row):
     cost = 0
     for k in range(start[row], start[row + 1]):
-        cost += SLOT_COST
+        cost += GG_SLOT_COST
         if shear[k, 0] != 0.0 or shear[k, 1] != 0.0 or shear[k, 2] != 0.0:
-            cost += CONTACT_COST
+            cost += GG_CONTACT_COST
     return cost
 
 
 @njit(cache=True)
-def balanced_blocks(gg_start, gg_shear, gb_start, gb_shear, order, n_blocks):
+def balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks):
     """Block bounds for the grains renumbered by `order` (new grain i was old grain
     order[i]) that split the work of a step into n_blocks nearly equal parts; a grain's
     work is estimated from its rows in the old lists (slots, and contacts: slots with a
@@ -370,7 +370,7 @@ def balanced_blocks(gg_start, gg_shear, gb_start, gb_shear, order, n_blocks):
     if listed:
         for i in range(n):
             o = order[i]
-            cost[i] += _row_cost(gg_start, gg_shear, o) + _row_cost(gb_start, gb_shear, o)
+            cost[i] += _gg_row_cost(gg_start, gg_shear, o) + GB_SLOT_COST * (gb_start[o + 1] - gb_start[o])
     total = cost.sum()
     bounds = np.full(n_blocks + 1, n, np.int64)
     bounds[0] = 0
