@@ -53,43 +53,30 @@ def _move_top_beads(bead_position, wrapped_top_base, n_bottom, plate):
 
 
 @njit(cache=True, parallel=True)
-def _renumber(order, position, velocity, omega, grain_id, ref_position, new_cell, cell_of):
-    """Slot i takes what slot order[i] held: positions (also the new reference positions of
-    the rebuild test), velocities, spins, grain numbers and cells. Forces and torques are
-    not carried: a rebuild is always followed by a force computation."""
-    n = order.shape[0]
+def _renumber(order, position, velocity, omega, x_out, v_out, w_out, grain_id, ref_position, cell_of, new_cell):
+    """Slot i takes what slot order[i] held: positions (into x_out, and as the new reference
+    positions of the rebuild test), velocities, spins (into v_out, w_out), grain numbers and
+    cells. Forces and torques are not carried: a rebuild is always followed by a force
+    computation."""
     gid = grain_id.copy()
-    for i in prange(n):
+    for i in prange(order.shape[0]):
         o = order[i]
         for a in range(3):
+            x_out[i, a] = position[o, a]
             ref_position[i, a] = position[o, a]
+            v_out[i, a] = velocity[o, a]
+            w_out[i, a] = omega[o, a]
         grain_id[i] = gid[o]
         new_cell[i] = cell_of[o]
-    for i in prange(n):
-        for a in range(3):
-            position[i, a] = ref_position[i, a]
-    for i in prange(n):
-        o = order[i]
-        for a in range(3):
-            ref_position[i, a] = velocity[o, a]
-    for i in prange(n):
-        for a in range(3):
-            velocity[i, a] = ref_position[i, a]
-    for i in prange(n):
-        o = order[i]
-        for a in range(3):
-            ref_position[i, a] = omega[o, a]
-    for i in prange(n):
-        for a in range(3):
-            omega[i, a] = ref_position[i, a]
-            ref_position[i, a] = position[i, a]
 
 
 @njit(cache=True)
-def _rebuild(position, velocity, omega, grain_id, ref_position, bead_position, top_base_x, n_bottom,
-             plate, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, lx, ly, z_lo, z_hi, cutoff, n_blocks):
-    """Wrap grains and beads into the box, renumber the grains in cell order, split them
-    into n_blocks blocks, build new lists, carry the shear histories over."""
+def _rebuild(position, velocity, omega, x_out, v_out, w_out, grain_id, ref_position, bead_position, top_base_x,
+             n_bottom, plate, gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, lx, ly, z_lo, z_hi, cutoff,
+             n_blocks):
+    """Wrap grains and beads into the box, renumber the grains in cell order (into x_out,
+    v_out, w_out), split them into n_blocks blocks, build new lists, carry the shear
+    histories over."""
     for i in range(position.shape[0]):
         position[i, 0] = _wrap(position[i, 0], lx)
         position[i, 1] = _wrap(position[i, 1], ly)
@@ -98,9 +85,9 @@ def _rebuild(position, velocity, omega, grain_id, ref_position, bead_position, t
     cell_start, order, cell_of = cell_bins(position, lx, ly, z_lo, z_hi, cutoff)
     bounds = balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks)
     new_cell = np.empty_like(cell_of)
-    _renumber(order, position, velocity, omega, grain_id, ref_position, new_cell, cell_of)
+    _renumber(order, position, velocity, omega, x_out, v_out, w_out, grain_id, ref_position, cell_of, new_cell)
     ng_start, ng_j, ng_image, nb_start, nb_b, nb_image = build_cell_ordered(
-        position, new_cell, cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, bounds)
+        x_out, new_cell, cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, bounds)
     ng_shear = carry_history(gg_start, gg_j, gg_shear, ng_start, ng_j, order, True, bounds)
     nb_shear = carry_history(gb_start, gb_b, gb_shear, nb_start, nb_b, order, False, bounds)
     return bounds, ng_start, ng_j, ng_image, ng_shear, nb_start, nb_b, nb_image, nb_shear
@@ -152,8 +139,12 @@ def run_steps(n_steps, n_blocks, position, velocity, omega, force, torque, plate
     for step in range(n_steps):
         if due:
             bounds, gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear = _rebuild(
-                x, v, w, grain_id, ref_position, bead_position, top_base_x, n_bottom, plate,
+                x, v, w, x_new, v_new, w_new, grain_id, ref_position, bead_position, top_base_x, n_bottom, plate,
                 gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, lx, ly, wall_lo, wall_hi, cutoff, n_blocks)
+            x, x_new = x_new, x
+            v, v_new = v_new, v
+            w, w_new = w_new, w
+            swapped = not swapped
             top_base = _wrapped_top_base(top_base_x, plate, lx)
             rebuilds += 1
         last = step == n_steps - 1
@@ -199,11 +190,13 @@ def setup(model: Model, state: State) -> None:
     s = state
     s.bead_position = model.plates.bead_positions(s.plate[X_PLATE], model.lx)
     n_blocks = numba.get_num_threads()
+    x, v, w = np.empty_like(s.position), np.empty_like(s.velocity), np.empty_like(s.omega)
     (s.list_blocks, s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image,
      s.gb_shear) = _rebuild(
-        s.position, s.velocity, s.omega, s.grain_id, s.ref_position, s.bead_position, _top_base_x(model),
+        s.position, s.velocity, s.omega, x, v, w, s.grain_id, s.ref_position, s.bead_position, _top_base_x(model),
         model.plates.n_bottom, s.plate, s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear,
         model.lx, model.ly, model.wall_lo, model.wall_hi, model.cutoff, n_blocks)
+    s.position, s.velocity, s.omega = x, v, w
     plate_part = np.zeros(n_blocks)
     step_forces(s.position, s.velocity, s.omega, s.position, s.velocity, s.omega, s.force, s.torque,
                 s.list_blocks, s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image,

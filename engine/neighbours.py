@@ -30,23 +30,29 @@ def _cell_grid(lx, ly, z_lo, z_hi, cutoff):
     return ncx, ncy, ncz
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _bin(points, lx, ly, z_lo, z_hi, ncx, ncy, ncz):
     """Counting sort of points into cells: returns (cell_start, members, cell_of), members
-    in cell order and, within a cell, in index order."""
+    in cell order and, within a cell, in index order. x and y are expected in [0, l) (others
+    are wrapped here); z is clamped into the grid."""
     n = points.shape[0]
     ncell = ncx * ncy * ncz
     cell_of = np.empty(n, np.int64)
+    to_cx = ncx / lx
+    to_cy = ncy / ly
+    to_cz = ncz / (z_hi - z_lo)
+    for p in prange(n):
+        cx = int(points[p, 0] * to_cx)
+        if points[p, 0] < 0.0 or cx >= ncx:
+            cx = int(np.floor(points[p, 0] * to_cx)) % ncx
+        cy = int(points[p, 1] * to_cy)
+        if points[p, 1] < 0.0 or cy >= ncy:
+            cy = int(np.floor(points[p, 1] * to_cy)) % ncy
+        cz = min(max(int((points[p, 2] - z_lo) * to_cz), 0), ncz - 1)
+        cell_of[p] = (cz * ncy + cy) * ncx + cx
     counts = np.zeros(ncell + 1, np.int64)
-    dz_cell = (z_hi - z_lo) / ncz
     for p in range(n):
-        cx = int(np.floor(points[p, 0] / lx * ncx)) % ncx
-        cy = int(np.floor(points[p, 1] / ly * ncy)) % ncy
-        cz = int(np.floor((points[p, 2] - z_lo) / dz_cell))
-        cz = min(max(cz, 0), ncz - 1)
-        c = (cz * ncy + cy) * ncx + cx
-        cell_of[p] = c
-        counts[c + 1] += 1
+        counts[cell_of[p] + 1] += 1
     for c in range(ncell):
         counts[c + 1] += counts[c]
     fill = counts[:-1].copy()
@@ -358,20 +364,21 @@ def _gg_row_cost(start, shear, row):
     return cost
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks):
     """Block bounds for the grains renumbered by `order` (new grain i was old grain
     order[i]) that split the work of a step into n_blocks nearly equal parts; a grain's
     work is estimated from its rows in the old lists (slots, and contacts: slots with a
     shear history)."""
     n = order.shape[0]
-    listed = gg_start.shape[0] == n + 1
     cost = np.full(n, GRAIN_COST, np.int64)
-    if listed:
-        for i in range(n):
+    if gg_start.shape[0] == n + 1:
+        for i in prange(n):
             o = order[i]
             cost[i] += _gg_row_cost(gg_start, gg_shear, o) + GB_SLOT_COST * (gb_start[o + 1] - gb_start[o])
-    total = cost.sum()
+    total = 0
+    for i in range(n):
+        total += cost[i]
     bounds = np.full(n_blocks + 1, n, np.int64)
     bounds[0] = 0
     acc = 0
