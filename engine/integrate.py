@@ -83,13 +83,13 @@ def _rebuild(position, velocity, omega, x_out, v_out, w_out, grain_id, ref_posit
     plate[X_PLATE_AT_BUILD] = plate[X_PLATE]
     _move_top_beads(bead_position, _wrapped_top_base(top_base_x, plate, lx), n_bottom, plate)
     cell_start, order, cell_of = cell_bins(position, lx, ly, z_lo, z_hi, cutoff)
-    bounds = balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks)
+    bounds, chunks = balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks)
     new_cell = np.empty_like(cell_of)
     _renumber(order, position, velocity, omega, x_out, v_out, w_out, grain_id, ref_position, cell_of, new_cell)
     ng_start, ng_j, ng_image, nb_start, nb_b, nb_image = build_cell_ordered(
-        x_out, new_cell, cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, bounds)
-    ng_shear = carry_history(gg_start, gg_j, gg_shear, ng_start, ng_j, order, True, bounds)
-    nb_shear = carry_history(gb_start, gb_b, gb_shear, nb_start, nb_b, order, False, bounds)
+        x_out, new_cell, cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, bounds, chunks)
+    ng_shear = carry_history(gg_start, gg_j, gg_shear, ng_start, ng_j, order, True, chunks)
+    nb_shear = carry_history(gb_start, gb_b, gb_shear, nb_start, nb_b, order, False, chunks)
     return bounds, ng_start, ng_j, ng_image, ng_shear, nb_start, nb_b, nb_image, nb_shear
 
 

@@ -83,78 +83,77 @@ def _wrap(c, n, length):
     return c, 0.0
 
 
-@njit(cache=True, inline="always")
-def _stencil(c, ncx, ncy, ncz, lx, ly, near_cells, near_shift):
-    """The 27 cells around cell c (itself included; fewer at the z ends) as runs of cells
-    consecutive in x, whose contents are consecutive in cell order: run s is cells
-    near_cells[s, 0] .. near_cells[s, 1] - 1, and near_shift[s] the (x, y) shift to add to
-    their contents' positions for the images next to c. Returns the number of runs."""
-    cx = c % ncx
-    cy = (c // ncx) % ncy
-    cz = c // (ncx * ncy)
-    count = 0
-    for dzc in range(-1, 2):
-        zc = cz + dzc
-        if zc < 0 or zc >= ncz:
-            continue
-        for dyc in range(-1, 2):
-            yc, sy = _wrap(cy + dyc, ncy, ly)
-            row = (zc * ncy + yc) * ncx
-            lo = max(cx - 1, 0)
-            hi = min(cx + 2, ncx)
-            near_cells[count, 0] = row + lo
-            near_cells[count, 1] = row + hi
-            near_shift[count, 0] = 0.0
-            near_shift[count, 1] = sy
-            count += 1
-            if cx == 0:            # the cell beyond x = 0 is the last of the row, shifted by -lx
-                near_cells[count, 0] = row + ncx - 1
-                near_cells[count, 1] = row + ncx
-                near_shift[count, 0] = -lx
-                near_shift[count, 1] = sy
-                count += 1
-            elif cx == ncx - 1:    # the one beyond x = lx the first, shifted by +lx
-                near_cells[count, 0] = row
-                near_cells[count, 1] = row + 1
-                near_shift[count, 0] = lx
-                near_shift[count, 1] = sy
-                count += 1
-    return count
-
-
 @njit(cache=True, parallel=True)
-def _collect_rows(bounds, position, cell_of, cell_start, bead_position, bead_cell_start, bead_members, bead_layers,
-                  ncx, ncy, ncz, lx, ly, cut2, near_cells, near_shift, gg_cap, gg_len, gg_j, gg_image,
+def _collect_rows(chunks, bounds, position, cell_of, cell_start, bead_position, bead_cell_start, bead_members,
+                  bead_layers, ncx, ncy, ncz, lx, ly, cut2, near_cells, near_shift, gg_cap, gg_len, gg_j, gg_image,
                   gb_cap, gb_len, gb_b, gb_image, gg_count, gb_count):
-    """Rows of both lists, block by block (one thread each), for grains numbered in cell
-    order (the members of cell c are grains cell_start[c] .. cell_start[c + 1] - 1): for
-    grain i of block [first, last), grain partners j > i and j < first (a pair across
-    blocks is listed in both rows, so that a thread only ever adds force to its own
-    grains), then beads; all closer than the cutoff, found in the 27 cells around i's.
-    Block t writes its slots from gg_cap[t] on (and gb_cap[t]) and counts them in
-    gg_count[t]; slots beyond its room gg_cap[t + 1] are counted, not written (the caller
-    then retries with more room). near_cells[t], near_shift[t]: the thread's scratch.
-    Candidates are written before they are tested and kept by advancing the count: no
-    unpredictable branch in the inner loops."""
-    for t in prange(bounds.shape[0] - 1):
-        first = bounds[t]
-        last = bounds[t + 1]
+    """Rows of both lists, for grains numbered in cell order (the members of cell c are
+    grains cell_start[c] .. cell_start[c + 1] - 1): for grain i of thread block [first,
+    last) (`bounds`), grain partners j > i and j < first (a pair across blocks is listed
+    in both rows, so that a thread only ever adds force to its own grains), then beads; all
+    closer than the cutoff, found in the 27 cells around i's. The rows are built in
+    `chunks` of equal numbers of grains, one thread each (the blocks balance the force
+    pass, not this). Chunk t writes its slots from gg_cap[t] on (and gb_cap[t]) and counts
+    them in gg_count[t]; slots beyond its room gg_cap[t + 1] are counted, not written (the
+    caller then retries with more room). near_cells[t], near_shift[t]: the thread's
+    scratch. Candidates are written before they are tested and kept by advancing the
+    count: no unpredictable branch in the inner loops."""
+    for t in prange(chunks.shape[0] - 1):
+        begin = chunks[t]
+        stop = chunks[t + 1]
+        block = 0
+        while bounds[block + 1] <= begin and block < bounds.shape[0] - 2:
+            block += 1
         at = gg_cap[t]
         end = gg_cap[t + 1]
         at_b = gb_cap[t]
         end_b = gb_cap[t + 1]
-        c_first = cell_of[first] if last > first else 0
-        c_last = cell_of[last - 1] if last > first else -1
+        c_first = cell_of[begin] if stop > begin else 0
+        c_last = cell_of[stop - 1] if stop > begin else -1
         for c in range(c_first, c_last + 1):
-            r0 = max(cell_start[c], first)
-            r1 = min(cell_start[c + 1], last)
+            r0 = max(cell_start[c], begin)
+            r1 = min(cell_start[c + 1], stop)
             if r1 <= r0:
                 continue
             cz = c // (ncx * ncy)
             near_beads = (bead_layers[cz] > 0 or (cz > 0 and bead_layers[cz - 1] > 0)
                           or (cz < ncz - 1 and bead_layers[cz + 1] > 0))
-            ns = _stencil(c, ncx, ncy, ncz, lx, ly, near_cells[t], near_shift[t])
+            # the 27 cells around c (fewer at the z ends) as runs of cells consecutive in x,
+            # whose grains are consecutive: run s is cells near_cells[t, s, 0] ..
+            # near_cells[t, s, 1] - 1, near_shift[t, s] the (x, y) shift to add to their
+            # contents' positions for the images next to c. (Written out here: a call taking
+            # the scratch arrays would count references on them from every thread.)
+            cx = c % ncx
+            cy = (c // ncx) % ncy
+            ns = 0
+            for dzc in range(-1, 2):
+                zc = cz + dzc
+                if zc < 0 or zc >= ncz:
+                    continue
+                for dyc in range(-1, 2):
+                    yc, sy = _wrap(cy + dyc, ncy, ly)
+                    row = (zc * ncy + yc) * ncx
+                    near_cells[t, ns, 0] = row + max(cx - 1, 0)
+                    near_cells[t, ns, 1] = row + min(cx + 2, ncx)
+                    near_shift[t, ns, 0] = 0.0
+                    near_shift[t, ns, 1] = sy
+                    ns += 1
+                    if cx == 0:            # the cell beyond x = 0 is the row's last, shifted by -lx
+                        near_cells[t, ns, 0] = row + ncx - 1
+                        near_cells[t, ns, 1] = row + ncx
+                        near_shift[t, ns, 0] = -lx
+                        near_shift[t, ns, 1] = sy
+                        ns += 1
+                    elif cx == ncx - 1:    # the one beyond x = lx the row's first, shifted by +lx
+                        near_cells[t, ns, 0] = row
+                        near_cells[t, ns, 1] = row + 1
+                        near_shift[t, ns, 0] = lx
+                        near_shift[t, ns, 1] = sy
+                        ns += 1
             for i in range(r0, r1):
+                while i >= bounds[block + 1]:
+                    block += 1
+                first = bounds[block]
                 xi = position[i, 0]
                 yi = position[i, 1]
                 zi = position[i, 2]
@@ -199,9 +198,9 @@ def _collect_rows(bounds, position, cell_of, cell_start, bead_position, bead_cel
 
 
 @njit(cache=True, parallel=True)
-def _compact(bounds, cap, count, row_len, partner, image):
-    """CSR arrays (start, partner, image) from the blocks' slots of _collect_rows."""
-    n_blocks = bounds.shape[0] - 1
+def _compact(chunks, cap, count, row_len, partner, image):
+    """CSR arrays (start, partner, image) from the chunks' slots of _collect_rows."""
+    n_blocks = chunks.shape[0] - 1
     n = row_len.shape[0]
     offset = np.zeros(n_blocks + 1, np.int64)
     for t in range(n_blocks):
@@ -212,7 +211,7 @@ def _compact(bounds, cap, count, row_len, partner, image):
     out_image = np.empty((offset[n_blocks], 2))
     for t in prange(n_blocks):
         s = offset[t]
-        for i in range(bounds[t], bounds[t + 1]):
+        for i in range(chunks[t], chunks[t + 1]):
             start[i] = s
             s += row_len[i]
         for k in range(count[t]):
@@ -223,26 +222,27 @@ def _compact(bounds, cap, count, row_len, partner, image):
 
 
 @njit(cache=True)
-def _capacities(bounds, per_row, extra, exact):
-    """Slot offsets of each block: per_row slots a row plus extra, or exact counts."""
-    n_blocks = bounds.shape[0] - 1
+def _capacities(chunks, per_row, extra, exact):
+    """Slot offsets of each chunk: per_row slots a row plus extra, or exact counts."""
+    n_blocks = chunks.shape[0] - 1
     cap = np.zeros(n_blocks + 1, np.int64)
     for t in range(n_blocks):
-        room = exact[t] if exact[t] >= 0 else per_row * (bounds[t + 1] - bounds[t]) + extra
+        room = exact[t] if exact[t] >= 0 else per_row * (chunks[t + 1] - chunks[t]) + extra
         cap[t + 1] = cap[t] + room
     return cap
 
 
 @njit(cache=True)
-def build_cell_ordered(position, cell_of, cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, bounds):
+def build_cell_ordered(position, cell_of, cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, bounds, chunks):
     """The lists for grains numbered in cell order (cell_of, cell_start: their cells and
-    each cell's first grain, from cell_bins), rows split into the blocks `bounds`. Returns
+    each cell's first grain, from cell_bins), rows split into the thread blocks `bounds`
+    and built in `chunks` (balanced_blocks), a thread each. Returns
     gg_start (N+1), gg_j, gg_image, gb_start (N+1), gb_b, gb_image; an image (k, 2) is the
     (x, y) shift such that the pair's separation is x_row - x_partner - image, valid while
     nothing is re-wrapped. One pass into buffers sized from a density estimate, a second
     with exact room only if they were too small."""
     n = position.shape[0]
-    n_blocks = bounds.shape[0] - 1
+    n_blocks = chunks.shape[0] - 1
     ncx, ncy, ncz = _cell_grid(lx, ly, z_lo, z_hi, cutoff)
     b_start, b_members, b_cell = _bin(bead_position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
     bead_layers = np.zeros(ncz, np.int64)
@@ -255,22 +255,22 @@ def build_cell_ordered(position, cell_of, cell_start, bead_position, lx, ly, z_l
     gg_count = np.full(n_blocks, -1, np.int64)
     gb_count = np.full(n_blocks, -1, np.int64)
     for attempt in range(2):
-        gg_cap = _capacities(bounds, 8, 64, gg_count)
-        gb_cap = _capacities(bounds, 3, 64, gb_count)
+        gg_cap = _capacities(chunks, 8, 64, gg_count)
+        gb_cap = _capacities(chunks, 3, 64, gb_count)
         gg_j = np.empty(gg_cap[n_blocks], np.int64)
         gg_image = np.empty((gg_cap[n_blocks], 2))
         gb_b = np.empty(gb_cap[n_blocks], np.int64)
         gb_image = np.empty((gb_cap[n_blocks], 2))
-        _collect_rows(bounds, position, cell_of, cell_start, bead_position, b_start, b_members, bead_layers,
-                      ncx, ncy, ncz, lx, ly, cutoff * cutoff, near_cells, near_shift, gg_cap, gg_len, gg_j, gg_image,
-                      gb_cap, gb_len, gb_b, gb_image, gg_count, gb_count)
+        _collect_rows(chunks, bounds, position, cell_of, cell_start, bead_position, b_start, b_members, bead_layers,
+                      ncx, ncy, ncz, lx, ly, cutoff * cutoff, near_cells, near_shift, gg_cap, gg_len, gg_j,
+                      gg_image, gb_cap, gb_len, gb_b, gb_image, gg_count, gb_count)
         fits = True
         for t in range(n_blocks):
             fits = fits and gg_count[t] <= gg_cap[t + 1] - gg_cap[t] and gb_count[t] <= gb_cap[t + 1] - gb_cap[t]
         if fits:
             break
-    gg_start, gg_j, gg_image = _compact(bounds, gg_cap, gg_count, gg_len, gg_j, gg_image)
-    gb_start, gb_b, gb_image = _compact(bounds, gb_cap, gb_count, gb_len, gb_b, gb_image)
+    gg_start, gg_j, gg_image = _compact(chunks, gg_cap, gg_count, gg_len, gg_j, gg_image)
+    gb_start, gb_b, gb_image = _compact(chunks, gb_cap, gb_count, gb_len, gb_b, gb_image)
     return gg_start, gg_j, gg_image, gb_start, gb_b, gb_image
 
 
@@ -284,8 +284,9 @@ def build_lists(position, bead_position, lx, ly, z_lo, z_hi, cutoff):
     ordered = np.empty_like(position)
     for m in range(n):
         ordered[m] = position[order[m]]
+    one_block = np.array([0, n], np.int64)
     s_start, s_j, _, s_gb_start, s_gb_b, _ = build_cell_ordered(
-        ordered, cell_of[order], cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, np.array([0, n], np.int64))
+        ordered, cell_of[order], cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, one_block, one_block)
     # slot m is grain order[m]: each pair goes to the row of its lower grain number
     gg_start = np.zeros(n + 1, np.int64)
     gb_start = np.zeros(n + 1, np.int64)
@@ -310,35 +311,36 @@ def build_lists(position, bead_position, lx, ly, z_lo, z_hi, cutoff):
     return gg_start, gg_j, gb_start, gb_b
 
 
-@njit(cache=True, inline="always")
-def _find(start, partner, row, p):
-    for m in range(start[row], start[row + 1]):
-        if partner[m] == p:
-            return m
-    return -1
-
-
 @njit(cache=True, parallel=True)
 def carry_history(old_start, old_partner, old_shear, new_start, new_partner, old_index, partners_are_grains,
-                  bounds):
+                  chunks):
     """Shear history for the new list: each pair's old vector if it was listed, else zero;
-    rows in the blocks `bounds`, a thread each.
+    rows in `chunks`, a thread each.
 
     The grains may have been renumbered: new grain i was old grain old_index[i]. For
     grain-grain lists a pair may then sit only in the other grain's old row: there its
     vector, seen from the other grain, has the opposite sign.
     """
     new_shear = np.zeros((new_partner.shape[0], 3))
-    for t in prange(bounds.shape[0] - 1):
-        for i in range(bounds[t], bounds[t + 1]):
+    for t in prange(chunks.shape[0] - 1):
+        for i in range(chunks[t], chunks[t + 1]):
             oi = old_index[i]
             for k in range(new_start[i], new_start[i + 1]):
                 oj = old_index[new_partner[k]] if partners_are_grains else new_partner[k]
-                m = _find(old_start, old_partner, oi, oj)
+                # the pair in old row oi, else (grain partners) in old row oj; searched here,
+                # not in a call taking the arrays (contended reference counts)
+                m = -1
                 sign = 1.0
+                for q in range(old_start[oi], old_start[oi + 1]):
+                    if old_partner[q] == oj:
+                        m = q
+                        break
                 if m < 0 and partners_are_grains:
-                    m = _find(old_start, old_partner, oj, oi)
                     sign = -1.0
+                    for q in range(old_start[oj], old_start[oj + 1]):
+                        if old_partner[q] == oi:
+                            m = q
+                            break
                 if m >= 0:
                     new_shear[k, 0] = sign * old_shear[m, 0]
                     new_shear[k, 1] = sign * old_shear[m, 1]
@@ -352,43 +354,49 @@ GG_SLOT_COST = 2        # a grain-grain slot
 GG_CONTACT_COST = 44    # more for a grain-grain slot in contact (with a shear history)
 GB_SLOT_COST = 12       # a grain-bead slot, in contact or not
 GRAIN_COST = 16         # a grain's own work: zeroing, backstops, kicks, drift, rebuild test
+# and of a list build, in units of a slot (about 24 ns here): a grain's row costs 3 more
+BUILD_GRAIN_COST = 3
 
 
-@njit(cache=True, inline="always")
-def _gg_row_cost(start, shear, row):
-    cost = 0
-    for k in range(start[row], start[row + 1]):
-        cost += GG_SLOT_COST
-        if shear[k, 0] != 0.0 or shear[k, 1] != 0.0 or shear[k, 2] != 0.0:
-            cost += GG_CONTACT_COST
-    return cost
-
-
-@njit(cache=True, parallel=True)
-def balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks):
-    """Block bounds for the grains renumbered by `order` (new grain i was old grain
-    order[i]) that split the work of a step into n_blocks nearly equal parts; a grain's
-    work is estimated from its rows in the old lists (slots, and contacts: slots with a
-    shear history)."""
-    n = order.shape[0]
-    cost = np.full(n, GRAIN_COST, np.int64)
-    if gg_start.shape[0] == n + 1:
-        for i in prange(n):
-            o = order[i]
-            cost[i] += _gg_row_cost(gg_start, gg_shear, o) + GB_SLOT_COST * (gb_start[o + 1] - gb_start[o])
+@njit(cache=True)
+def _split(cost, n_parts):
+    """Bounds of n_parts runs of consecutive items with nearly equal sums of cost."""
+    n = cost.shape[0]
     total = 0
     for i in range(n):
         total += cost[i]
-    bounds = np.full(n_blocks + 1, n, np.int64)
+    bounds = np.full(n_parts + 1, n, np.int64)
     bounds[0] = 0
     acc = 0
     b = 1
     for i in range(n):
         acc += cost[i]
-        while b < n_blocks and acc * n_blocks >= total * b:
+        while b < n_parts and acc * n_parts >= total * b:
             bounds[b] = i + 1
             b += 1
     return bounds
+
+
+@njit(cache=True, parallel=True)
+def balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks):
+    """For the grains renumbered by `order` (new grain i was old grain order[i]): the
+    thread blocks, that split the work of a step into n_blocks nearly equal parts, and the
+    chunks that split the work of a list build so. A grain's work is estimated from its
+    rows in the old lists (slots, and contacts: slots with a shear history)."""
+    n = order.shape[0]
+    step_cost = np.full(n, GRAIN_COST, np.int64)
+    build_cost = np.full(n, BUILD_GRAIN_COST, np.int64)
+    if gg_start.shape[0] == n + 1:
+        for i in prange(n):
+            o = order[i]
+            c = GB_SLOT_COST * (gb_start[o + 1] - gb_start[o])
+            for k in range(gg_start[o], gg_start[o + 1]):
+                c += GG_SLOT_COST
+                if gg_shear[k, 0] != 0.0 or gg_shear[k, 1] != 0.0 or gg_shear[k, 2] != 0.0:
+                    c += GG_CONTACT_COST
+            step_cost[i] += c
+            build_cost[i] += gg_start[o + 1] - gg_start[o] + gb_start[o + 1] - gb_start[o]
+    return _split(step_cost, n_blocks), _split(build_cost, n_blocks)
 
 
 @njit(cache=True)

@@ -52,8 +52,9 @@ def test_blocked_lists_list_pairs_across_blocks_in_both_rows():
     cell_start, order, cell_of = cell_bins(pos, lx, ly, z_lo, z_hi, cutoff)
     pos, cell_of = pos[order], cell_of[order]          # grains numbered in cell order
     bounds = np.array([0, 90, 91, 240, 300])
+    chunks = np.array([0, 150, 300])             # built in other runs than the blocks
     start, j, image, gb_start, gb_b, gb_image = build_cell_ordered(pos, cell_of, cell_start, beads, lx, ly, z_lo,
-                                                                   z_hi, cutoff, bounds)
+                                                                   z_hi, cutoff, bounds, chunks)
     gg, gb = _brute_pairs(pos, beads, lx, ly, cutoff)
     block = np.searchsorted(bounds, np.arange(300), side="right") - 1
     expected = gg | {(q, p) for p, q in gg if block[p] != block[q]}
@@ -74,7 +75,7 @@ def test_carry_history_keeps_surviving_pairs_only():
     old_shear = np.array([[1.0, 0, 0], [2.0, 0, 0], [3.0, 0, 0]])
     new_start = np.array([0, 1, 2, 2])
     new_j = np.array([2, 2])          # pair (0, 1) gone, (0, 2) and (1, 2) survive
-    new = carry_history(old_start, old_j, old_shear, new_start, new_j, np.arange(3), True, np.array([0, 3]))
+    new = carry_history(old_start, old_j, old_shear, new_start, new_j, np.arange(3), True, np.array([0, 1, 3]))
     np.testing.assert_array_equal(new[:, 0], [2.0, 3.0])
 
 
@@ -113,9 +114,9 @@ def test_carry_history_follows_renumbering_and_flips_sign():
     new_start = np.array([0, 1, 1, 1])
     new_j = np.array([1])
     old_index = np.array([1, 0, 2])          # new grain 0 was old grain 1, and so on
-    new = carry_history(old_start, old_j, old_shear, new_start, new_j, old_index, True, np.array([0, 3]))
+    new = carry_history(old_start, old_j, old_shear, new_start, new_j, old_index, True, np.array([0, 1, 3]))
     np.testing.assert_array_equal(new[0], [-1.0, 2.0, -3.0])
     # grain-bead lists: partners are beads, never renumbered, never flipped
     new = carry_history(np.array([0, 0, 1, 1]), np.array([7]), old_shear, np.array([0, 1, 1, 1]),
-                        np.array([7]), old_index, False, np.array([0, 3]))
+                        np.array([7]), old_index, False, np.array([0, 1, 3]))
     np.testing.assert_array_equal(new[0], old_shear[0])
