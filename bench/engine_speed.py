@@ -10,6 +10,7 @@ compile) and with the cache warm, and peak memory.
 from __future__ import annotations
 
 import argparse
+import copy
 import os
 import resource
 import subprocess
@@ -31,13 +32,19 @@ def flowing_state(p: Params, warm_steps: int):
     return model, state
 
 
-def time_steps(model, state, steps: int, reps: int) -> float:
-    """Median seconds per step over reps timed runs of `steps` steps (continuing the run)."""
+def time_steps(model, state, steps: int, reps: int, threads: int = 1, warm: int = 200) -> float:
+    """Median seconds per step over reps timed runs of `steps` steps, each from a copy of
+    `state` (so that every thread count times the same stretch of the flow) after `warm`
+    untimed steps on `threads` threads (which also builds the lists for them)."""
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     times = []
     for _ in range(reps):
+        s = copy.deepcopy(state)
+        advance(model, s, warm)
         t0 = time.perf_counter()
-        advance(model, state, steps)
+        advance(model, s, steps)
         times.append((time.perf_counter() - t0) / steps)
+    numba.set_num_threads(1)
     return float(np.median(times))
 
 
@@ -70,14 +77,17 @@ def main(argv=None):
     p = Params(phi=0.5, force=4e4)
     model, state = flowing_state(p, 10)
     advance(model, state, 3000)           # warm-up: a flowing state
-    base = None
     print(f"\n16 x 16 x 8, phi = 0.5, F = 4e4, N = {state.n_grains}, v_shear = {state.plate[1]:.1f}")
+    # thread counts interleaved rep by rep, so that the machine's slow spells hit them alike
+    sec = {nt: [] for nt in args.threads}
+    for _ in range(args.reps):
+        for nt in args.threads:
+            sec[nt].append(time_steps(model, state, args.steps, 1, threads=nt))
+    base = np.array(sec[args.threads[0]])
     for nt in args.threads:
-        numba.set_num_threads(min(nt, numba.config.NUMBA_NUM_THREADS))
-        sec = time_steps(model, state, args.steps, args.reps)
-        base = base or sec
-        print(f"  threads {nt}: {1 / sec:9.0f} steps/s  {state.n_grains / sec:.3e} grain-steps/s"
-              f"  speed-up {base / sec:.2f}")
+        t = float(np.median(sec[nt]))
+        print(f"  threads {nt}: {1 / t:9.0f} steps/s  {state.n_grains / t:.3e} grain-steps/s  speed-up "
+              f"{np.median(base) / t:.2f} (per rep: {' '.join(f'{r:.2f}' for r in base / np.array(sec[nt]))})")
     numba.set_num_threads(1)
     if args.scaling:
         print("\ncost per step against N (1 thread; phi = 0.5, F = 4e4 x area / 256, lz = 8)")

@@ -208,12 +208,13 @@ def setup(model: Model, state: State) -> None:
     s.plate[F_GRAINS_ON_PLATE] = plate_part.sum()
 
 
-def advance(model: Model, state: State, n_steps: int) -> None:
-    """Run n_steps of velocity Verlet in place (state must have been through `setup`), on
-    the current Numba thread count."""
+def advance(model: Model, state: State, n_steps: int, n_blocks: int | None = None) -> None:
+    """Run n_steps of velocity Verlet in place (state must have been through `setup`), the
+    grains split into n_blocks thread blocks (default: the current Numba thread count; the
+    blocks are shared out among the threads there are)."""
     s = state
     out = run_steps(
-        n_steps, numba.get_num_threads(), s.position, s.velocity, s.omega, s.force, s.torque, s.plate,
+        n_steps, n_blocks or numba.get_num_threads(), s.position, s.velocity, s.omega, s.force, s.torque, s.plate,
         s.bead_position, _top_base_x(model), model.plates.n_bottom, s.grain_id, s.ref_position, s.list_blocks,
         s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image, s.gb_shear,
         model.lx, model.ly, model.wall_lo, model.wall_hi, model.walls, model.radius, model.bead_radius,

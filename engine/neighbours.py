@@ -92,8 +92,8 @@ def _collect_rows(chunks, bounds, position, cell_of, cell_start, bead_position, 
     last) (`bounds`), grain partners j > i and j < first (a pair across blocks is listed
     in both rows, so that a thread only ever adds force to its own grains), then beads; all
     closer than the cutoff, found in the 27 cells around i's. The rows are built in
-    `chunks` of equal numbers of grains, one thread each (the blocks balance the force
-    pass, not this). Chunk t writes its slots from gg_cap[t] on (and gb_cap[t]) and counts
+    `chunks`, one thread each, balanced for this work (the blocks balance the force pass,
+    not this; balanced_blocks makes both). Chunk t writes its slots from gg_cap[t] on (and gb_cap[t]) and counts
     them in gg_count[t]; slots beyond its room gg_cap[t + 1] are counted, not written (the
     caller then retries with more room). near_cells[t], near_shift[t]: the thread's
     scratch. Candidates are written before they are tested and kept by advancing the

@@ -1,4 +1,6 @@
 """Neighbour lists against brute force, and shear history carried across rebuilds."""
+import copy
+
 import numpy as np
 import pytest
 
@@ -120,3 +122,43 @@ def test_carry_history_follows_renumbering_and_flips_sign():
     new = carry_history(np.array([0, 0, 1, 1]), np.array([7]), old_shear, np.array([0, 1, 1, 1]),
                         np.array([7]), old_index, False, np.array([0, 1, 3]))
     np.testing.assert_array_equal(new[0], old_shear[0])
+
+
+def _flowing_state(seed=2):
+    from engine.params import Params
+    from engine.start import initial_state
+    model, state, _ = initial_state(Params(phi=0.6, lx=6.0, ly=6.0, lz=6.0, force=4e3, seed=seed).validate())
+    advance(model, state, 300, n_blocks=1)
+    return model, state
+
+
+def test_thread_blocks_change_nothing_but_round_off():
+    """The same step split into 1 or 4 thread blocks (shared out among whatever threads
+    there are): the same forces to round-off, and after 200 steps the same grains."""
+    model, state = _flowing_state()
+    one, four = copy.deepcopy(state), copy.deepcopy(state)
+    advance(model, one, 1, n_blocks=1)
+    advance(model, four, 1, n_blocks=4)
+    assert len(four.list_blocks) == 5 and len(one.list_blocks) == 2
+    scale = np.abs(one.force).max()
+    np.testing.assert_allclose(four.by_grain(four.force), one.by_grain(one.force), rtol=0, atol=1e-12 * scale)
+    advance(model, one, 200, n_blocks=1)
+    advance(model, four, 200, n_blocks=4)
+    np.testing.assert_allclose(four.by_grain(four.position), one.by_grain(one.position), rtol=0, atol=1e-9)
+
+
+def test_pair_across_blocks_keeps_two_opposite_histories():
+    """A pair across thread blocks sits in both grains' rows, each thread advancing its own
+    copy of the shear history: the two copies stay exact negatives of each other."""
+    model, state = _flowing_state()
+    advance(model, state, 200, n_blocks=4)
+    rows = np.repeat(np.arange(state.n_grains), np.diff(state.gg_start))
+    copies = np.nonzero(state.gg_j < rows)[0]
+    touching = 0
+    for k in copies:
+        i, j = rows[k], state.gg_j[k]
+        m = state.gg_start[j] + np.nonzero(state.gg_j[state.gg_start[j]:state.gg_start[j + 1]] == i)[0][0]
+        np.testing.assert_array_equal(state.gg_shear[k], -state.gg_shear[m])
+        np.testing.assert_array_equal(state.gg_image[k], -state.gg_image[m])
+        touching += np.any(state.gg_shear[k] != 0)
+    assert len(copies) > 20 and touching > 5
