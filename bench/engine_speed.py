@@ -69,7 +69,11 @@ def main(argv=None):
     ap.add_argument("--reps", type=int, default=5)
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--scaling", action="store_true", help="also N = 1e3 ... 1e5 (larger boxes, lz = 8)")
+    ap.add_argument("--one-size", type=float, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.one_size:
+        one_size(args.one_size, args.reps)
+        return
 
     cold, warm = startup_seconds()
     print(f"process start-up (import, small start, 10 steps): {cold:.1f} s with an empty Numba cache "
@@ -93,14 +97,21 @@ def main(argv=None):
         print("\ncost per step against N (1 thread; phi = 0.5, F = 4e4 x area / 256, lz = 8)")
         print(f"{'N':>8} {'lx':>6} {'us/step':>10} {'ns/grain-step':>14} {'peak RSS MB':>12}")
         for n_target in [1e3, 1e4, 1e5]:
-            lx = float(np.sqrt(n_target * (np.pi / 6) / (0.5 * 8)))
-            q = Params(phi=0.5, force=4e4 * lx * lx / 256, lx=lx, ly=lx, lz=8.0)
-            m2, s2 = flowing_state(q, 1000)
-            steps = max(50, int(2e6 / s2.n_grains))
-            sec = time_steps(m2, s2, steps, args.reps)
-            rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-            print(f"{s2.n_grains:8d} {lx:6.1f} {sec * 1e6:10.1f} {sec / s2.n_grains * 1e9:14.1f} {rss:12.0f}")
+            # each size in a fresh process, so that its peak memory is its own
+            row = subprocess.run([sys.executable, __file__, "--one-size", str(n_target), "--reps", str(args.reps)],
+                                 check=True, capture_output=True, text=True).stdout
+            print(row.strip())
 
+
+def one_size(n_target: float, reps: int) -> None:
+    """A row of the cost-against-N table: N grains in a box 8 d tall, 1 thread."""
+    lx = float(np.sqrt(n_target * (np.pi / 6) / (0.5 * 8)))
+    q = Params(phi=0.5, force=4e4 * lx * lx / 256, lx=lx, ly=lx, lz=8.0)
+    model, state = flowing_state(q, 1000)
+    steps = max(50, int(2e6 / state.n_grains))
+    sec = time_steps(model, state, steps, reps)
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"{state.n_grains:8d} {lx:6.1f} {sec * 1e6:10.1f} {sec / state.n_grains * 1e9:14.1f} {rss:12.0f}")
 
 if __name__ == "__main__":
     main()
