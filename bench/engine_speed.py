@@ -100,7 +100,7 @@ def main(argv=None):
             # each size in a fresh process, so that its peak memory is its own
             row = subprocess.run([sys.executable, __file__, "--one-size", str(n_target), "--reps", str(args.reps)],
                                  check=True, capture_output=True, text=True).stdout
-            print(row.strip())
+            print(row.rstrip())
 
 
 def one_size(n_target: float, reps: int) -> None:
