@@ -30,7 +30,7 @@ def _cell_grid(lx, ly, z_lo, z_hi, cutoff):
     return ncx, ncy, ncz
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _bin(points, lx, ly, z_lo, z_hi, ncx, ncy, ncz):
     """Counting sort of points into cells: returns (cell_start, members, cell_of), members
     in cell order and, within a cell, in index order. x and y are expected in [0, l) (others
@@ -41,7 +41,7 @@ def _bin(points, lx, ly, z_lo, z_hi, ncx, ncy, ncz):
     to_cx = ncx / lx
     to_cy = ncy / ly
     to_cz = ncz / (z_hi - z_lo)
-    for p in prange(n):
+    for p in range(n):
         cx = int(points[p, 0] * to_cx)
         if points[p, 0] < 0.0 or cx >= ncx:
             cx = int(np.floor(points[p, 0] * to_cx)) % ncx
