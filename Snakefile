@@ -20,6 +20,13 @@ include: "workflow/rules/analyse.smk"
 include: "workflow/rules/figures.smk"
 
 
+onstart:
+    # Compile the engine into the Numba cache once, before the run jobs start together:
+    # processes compiling the same parallel functions at once can leave a cache that crashes
+    # (numba/numba#10128). About 30 s the first time, 1 s once the cache is warm.
+    shell("python -m engine compile")
+
+
 rule all:
     input:
         "results/tables/runs.nc",

@@ -23,3 +23,15 @@ def _cache_per_source_version() -> None:
 
 
 _cache_per_source_version()
+
+
+def _start_thread_pool() -> None:
+    """Start Numba's thread pool now. A cached function that calls a parallel one crashes
+    when loaded from the cache into a process whose pool has not started yet
+    (numba/numba#8578): here the FIRE relaxation, which builds lists in parallel."""
+    import numba
+
+    numba.get_num_threads()
+
+
+_start_thread_pool()

@@ -1,6 +1,9 @@
 """Command line: `python -m engine run --phi 0.6 --force 4e4 --seed 1 --t-max 100 --out run.nc`.
 
 Every Params field is an option (`--t-max` for t_max); `--help` lists them with units and defaults.
+`python -m engine compile` fills the Numba cache (a tiny run): the sweep does this once
+before its jobs, so that they do not all compile at once (numba/numba#10128: processes that
+compile the same parallel functions at the same time can leave a cache that crashes).
 """
 from __future__ import annotations
 
@@ -49,11 +52,28 @@ def build_parser() -> argparse.ArgumentParser:
                      help="if the start cannot be packed, write OUT with status='unpackable' and exit 0 "
                           "(for sweeps: the merge reports the cell)")
     _add_param_options(run)
+    sub.add_parser("compile", help="compile the engine into the Numba cache with a tiny run (about 30 s the first "
+                                   "time, 1 s when the cache is warm)")
     return parser
+
+
+def compile_engine() -> None:
+    """A tiny run through every kernel a sweep job uses, on 1 and 2 thread blocks."""
+    import os
+    import tempfile
+
+    from .simulation import run
+    p = Params(phi=0.3, lx=4.0, ly=4.0, lz=4.0, t_max=0.02, sample_every=0.01, profile_every=0.01,
+               checkpoint_every=0.01, snapshot_times=(0.01,)).validate()
+    with tempfile.TemporaryDirectory() as tmp:
+        run(p, os.path.join(tmp, "compile.nc"), quiet=True)
 
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    if args.command == "compile":
+        compile_engine()
+        return 0
     if args.command == "run":
         from .simulation import run
         try:

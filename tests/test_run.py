@@ -115,3 +115,15 @@ def test_unpackable_cell_is_recorded_for_the_sweep(tmp_path):
     ds = xr.load_dataset(out)
     assert ds.attrs["status"] == "unpackable" and "phi = 0.72" in ds.attrs["message"]
     assert ds.attrs["phi"] == 0.72 and "v_shear" not in ds
+
+
+def test_compile_then_fresh_processes_prepare_a_start():
+    """`python -m engine compile` fills the cache, and fresh processes load from it the FIRE
+    relaxation, which calls parallel list builds: twice, in this session, such a process
+    crashed before Numba's thread pool was started on import (numba/numba#8578; whether it
+    crashes depends on the process that wrote the cache, so this test may not catch it)."""
+    assert main(["compile"]) == 0
+    code = ("from engine.params import Params; from engine.start import initial_state; "
+            "initial_state(Params(phi=0.5, lx=8, ly=8, lz=6).validate())")
+    for _ in range(2):
+        assert subprocess.run([sys.executable, "-c", code]).returncode == 0
