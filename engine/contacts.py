@@ -44,7 +44,8 @@ def contact(delx, dely, delz, rsq, radi, radj, vr1, vr2, vr3, wi1, wi2, wi3, wj1
         s1 += vtr1 * dt
         s2 += vtr2 * dt
         s3 += vtr3 * dt
-    shrmag = np.sqrt(s1 ** 2 + s2 ** 2 + s3 ** 2)
+    # LAMMPS's shrmag = |s| only decides below whether |s| > 0: its square decides the same
+    shrmag2 = s1 ** 2 + s2 ** 2 + s3 ** 2
     if update:
         rsht = (s1 * delx + s2 * dely + s3 * delz) * rsqinv
         s1 -= rsht * delx
@@ -56,7 +57,7 @@ def contact(delx, dely, delz, rsq, radi, radj, vr1, vr2, vr3, wi1, wi2, wi3, wj1
     fs = np.sqrt(fs1 * fs1 + fs2 * fs2 + fs3 * fs3)
     fn = mu * abs(ccel * r)
     if fs > fn:
-        if shrmag != 0.0:
+        if shrmag2 != 0.0:
             scale = fn / fs
             s1 *= scale
             s2 *= scale
