@@ -113,6 +113,9 @@ class State:
 
     @classmethod
     def from_arrays(cls, d) -> "State":
+        d = dict(d)
+        if "list_blocks" not in d:      # a checkpoint from before thread blocks: its half lists are one block
+            d["list_blocks"] = np.array([0, len(d["position"])], np.int64)
         kw = {f.name: np.array(d[f.name]) for f in dataclasses.fields(cls)}
         kw["step"] = int(kw["step"])
         kw["n_rebuilds"] = int(kw["n_rebuilds"])

@@ -162,3 +162,18 @@ def test_pair_across_blocks_keeps_two_opposite_histories():
         np.testing.assert_array_equal(state.gg_image[k], -state.gg_image[m])
         touching += np.any(state.gg_shear[k] != 0)
     assert len(copies) > 20 and touching > 5
+
+
+def test_state_from_before_thread_blocks_resumes():
+    """A checkpoint written before the lists had thread blocks holds half lists: read as
+    one block, and rebuilt for the blocks of the run that resumes it."""
+    from engine.state import State
+    model, state = _flowing_state()
+    arrays = state.to_arrays()
+    del arrays["list_blocks"]
+    old = State.from_arrays(arrays)
+    np.testing.assert_array_equal(old.list_blocks, [0, state.n_grains])
+    ref = copy.deepcopy(state)
+    advance(model, old, 50, n_blocks=3)
+    advance(model, ref, 50, n_blocks=3)
+    np.testing.assert_array_equal(old.by_grain(old.position), ref.by_grain(ref.position))
