@@ -58,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def compile_engine() -> None:
-    """A tiny run through every kernel a sweep job uses, on 1 and 2 thread blocks."""
+    """A tiny run through every kernel a sweep job uses (compiled once, for any thread count)."""
     import os
     import tempfile
 

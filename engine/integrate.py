@@ -76,12 +76,13 @@ def _rebuild(position, velocity, omega, x_out, v_out, w_out, grain_id, ref_posit
              n_blocks):
     """Wrap grains and beads into the box, renumber the grains in cell order (into x_out,
     v_out, w_out), split them into n_blocks blocks, build new lists, carry the shear
-    histories over."""
+    histories over. Also returns the top beads' wrapped base x (_move_top_beads)."""
     for i in range(position.shape[0]):
         position[i, 0] = _wrap(position[i, 0], lx)
         position[i, 1] = _wrap(position[i, 1], ly)
     plate[X_PLATE_AT_BUILD] = plate[X_PLATE]
-    _move_top_beads(bead_position, _wrapped_top_base(top_base_x, plate, lx), n_bottom, plate)
+    top_base = _wrapped_top_base(top_base_x, plate, lx)
+    _move_top_beads(bead_position, top_base, n_bottom, plate)
     cell_start, order, cell_of = cell_bins(position, lx, ly, z_lo, z_hi, cutoff)
     bounds, chunks = balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks)
     new_cell = np.empty_like(cell_of)
@@ -90,7 +91,7 @@ def _rebuild(position, velocity, omega, x_out, v_out, w_out, grain_id, ref_posit
         x_out, new_cell, cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, bounds, chunks)
     ng_shear = carry_history(gg_start, gg_j, gg_shear, ng_start, ng_j, order, True, chunks)
     nb_shear = carry_history(gb_start, gb_b, gb_shear, nb_start, nb_b, order, False, chunks)
-    return bounds, ng_start, ng_j, ng_image, ng_shear, nb_start, nb_b, nb_image, nb_shear
+    return bounds, ng_start, ng_j, ng_image, ng_shear, nb_start, nb_b, nb_image, nb_shear, top_base
 
 
 @njit(cache=True, parallel=True)
@@ -138,14 +139,13 @@ def run_steps(n_steps, n_blocks, position, velocity, omega, force, torque, plate
         z_bot, z_top, reach_bot, reach_top)
     for step in range(n_steps):
         if due:
-            bounds, gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear = _rebuild(
+            bounds, gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear, top_base = _rebuild(
                 x, v, w, x_new, v_new, w_new, grain_id, ref_position, bead_position, top_base_x, n_bottom, plate,
                 gg_start, gg_j, gg_shear, gb_start, gb_b, gb_shear, lx, ly, wall_lo, wall_hi, cutoff, n_blocks)
             x, x_new = x_new, x
             v, v_new = v_new, v
             w, w_new = w_new, w
             swapped = not swapped
-            top_base = _wrapped_top_base(top_base_x, plate, lx)
             rebuilds += 1
         last = step == n_steps - 1
         # the plate's position after this step, predicted with the last step's grain force:
@@ -192,7 +192,7 @@ def setup(model: Model, state: State) -> None:
     n_blocks = numba.get_num_threads()
     x, v, w = np.empty_like(s.position), np.empty_like(s.velocity), np.empty_like(s.omega)
     (s.list_blocks, s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image,
-     s.gb_shear) = _rebuild(
+     s.gb_shear, _) = _rebuild(
         s.position, s.velocity, s.omega, x, v, w, s.grain_id, s.ref_position, s.bead_position, _top_base_x(model),
         model.plates.n_bottom, s.plate, s.gg_start, s.gg_j, s.gg_shear, s.gb_start, s.gb_b, s.gb_shear,
         model.lx, model.ly, model.wall_lo, model.wall_hi, model.cutoff, n_blocks)
