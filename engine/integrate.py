@@ -5,8 +5,8 @@ lists if the skin is used up; forces at the half-step velocities (shear
 history advanced inside); half-kick again. The plate obeys
 M dV/dt = F + (x force of the grains on its beads); its y and z are fixed.
 
-Grains are renumbered in cell order (z slowest) at each list build: neighbours
-sit close in memory, and a block of numbers is a slab in z. `State.grain_id`
+Grains are renumbered in cell order (y slowest) at each list build: neighbours
+sit close in memory, and a block of numbers is a slab in y. `State.grain_id`
 keeps each grain's original number for the output.
 
 Threads: one block of grains each (forces.py), fixed at each list build; a step

@@ -49,7 +49,7 @@ def _bin(points, lx, ly, z_lo, z_hi, ncx, ncy, ncz):
         if points[p, 1] < 0.0 or cy >= ncy:
             cy = int(np.floor(points[p, 1] * to_cy)) % ncy
         cz = min(max(int((points[p, 2] - z_lo) * to_cz), 0), ncz - 1)
-        cell_of[p] = (cz * ncy + cy) * ncx + cx
+        cell_of[p] = (cy * ncz + cz) * ncx + cx
     counts = np.zeros(ncell + 1, np.int64)
     for p in range(n):
         counts[cell_of[p] + 1] += 1
@@ -115,7 +115,7 @@ def _collect_rows(chunks, bounds, position, cell_of, cell_start, bead_position, 
             r1 = min(cell_start[c + 1], stop)
             if r1 <= r0:
                 continue
-            cz = c // (ncx * ncy)
+            cz = (c // ncx) % ncz
             near_beads = (bead_layers[cz] > 0 or (cz > 0 and bead_layers[cz - 1] > 0)
                           or (cz < ncz - 1 and bead_layers[cz + 1] > 0))
             # the 27 cells around c (fewer at the z ends) as runs of cells consecutive in x,
@@ -124,15 +124,15 @@ def _collect_rows(chunks, bounds, position, cell_of, cell_start, bead_position, 
             # contents' positions for the images next to c. (Written out here: a call taking
             # the scratch arrays would count references on them from every thread.)
             cx = c % ncx
-            cy = (c // ncx) % ncy
+            cy = c // (ncx * ncz)
             ns = 0
-            for dzc in range(-1, 2):
-                zc = cz + dzc
-                if zc < 0 or zc >= ncz:
-                    continue
-                for dyc in range(-1, 2):
-                    yc, sy = _wrap(cy + dyc, ncy, ly)
-                    row = (zc * ncy + yc) * ncx
+            for dyc in range(-1, 2):
+                yc, sy = _wrap(cy + dyc, ncy, ly)
+                for dzc in range(-1, 2):
+                    zc = cz + dzc
+                    if zc < 0 or zc >= ncz:
+                        continue
+                    row = (yc * ncz + zc) * ncx
                     near_cells[t, ns, 0] = row + max(cx - 1, 0)
                     near_cells[t, ns, 1] = row + min(cx + 2, ncx)
                     near_shift[t, ns, 0] = 0.0
@@ -247,7 +247,7 @@ def build_cell_ordered(position, cell_of, cell_start, bead_position, lx, ly, z_l
     b_start, b_members, b_cell = _bin(bead_position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
     bead_layers = np.zeros(ncz, np.int64)
     for b in range(b_cell.shape[0]):
-        bead_layers[b_cell[b] // (ncx * ncy)] += 1
+        bead_layers[(b_cell[b] // ncx) % ncz] += 1
     near_cells = np.empty((n_blocks, 18, 2), np.int64)
     near_shift = np.empty((n_blocks, 18, 2))
     gg_len = np.empty(n, np.int64)
@@ -384,16 +384,18 @@ def balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks):
     chunks that split the work of a list build so. A grain's work is estimated from its
     rows in the old lists (slots, and contacts: slots with a shear history)."""
     n = order.shape[0]
+    if n_blocks == 1:
+        whole = np.array([0, n], np.int64)
+        return whole, whole.copy()
     step_cost = np.full(n, GRAIN_COST, np.int64)
     build_cost = np.full(n, BUILD_GRAIN_COST, np.int64)
     if gg_start.shape[0] == n + 1:
         for i in prange(n):
             o = order[i]
             c = GB_SLOT_COST * (gb_start[o + 1] - gb_start[o])
-            for k in range(gg_start[o], gg_start[o + 1]):
-                c += GG_SLOT_COST
-                if gg_shear[k, 0] != 0.0 or gg_shear[k, 1] != 0.0 or gg_shear[k, 2] != 0.0:
-                    c += GG_CONTACT_COST
+            for k in range(gg_start[o], gg_start[o + 1]):     # (branch-free: contacts are unpredictable)
+                c += GG_SLOT_COST + GG_CONTACT_COST * ((gg_shear[k, 0] != 0.0) | (gg_shear[k, 1] != 0.0)
+                                                       | (gg_shear[k, 2] != 0.0))
             step_cost[i] += c
             build_cost[i] += gg_start[o + 1] - gg_start[o] + gb_start[o + 1] - gb_start[o]
     return _split(step_cost, n_blocks), _split(build_cost, n_blocks)
@@ -402,8 +404,11 @@ def balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks):
 @njit(cache=True)
 def cell_bins(position, lx, ly, z_lo, z_hi, cutoff):
     """(cell_start, members, cell_of) of the grains in the list grid: members are the grains
-    in the order of their cells (z slowest, x fastest), index order within a cell. Numbered
-    so, neighbours sit close in memory and a block of numbers is a slab in z."""
+    in the order of their cells (y slowest, then z, x fastest), index order within a cell.
+    Numbered so, neighbours sit close in memory and a block of numbers is a slab in y:
+    slabs across y (the vorticity direction) cut fewer pairs than slabs in z, where the
+    grains pack densest near the bottom plate and each plate's beads would fall to one
+    thread (in the study's box, 108 against 136 contacts cut by two blocks)."""
     ncx, ncy, ncz = _cell_grid(lx, ly, z_lo, z_hi, cutoff)
     return _bin(position, lx, ly, z_lo, z_hi, ncx, ncy, ncz)
 
