@@ -1,8 +1,8 @@
 """The threaded step: every pair's contact force (contacts.contact), the backstops, and
 the kicks and drift of each grain, in one parallel region.
 
-Each thread owns one block of rows (a slab in z, since grains are numbered in cell
-order; blocks balanced by estimated work, neighbours.balanced_blocks). A pair inside a
+Each thread owns one block of rows (a slab in y, since grains are numbered in cell
+order, y slowest; blocks balanced by estimated work, neighbours.balanced_blocks). A pair inside a
 block sits in the row of its lower-numbered grain and the thread adds its force to both
 grains; a pair across blocks sits in both grains' rows and each thread adds the force on
 its own grain (the two copies of its shear history stay exact negatives of each other).
@@ -55,6 +55,7 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
             for a in range(3):
                 force[i, a] = 0.0
                 torque[i, a] = 0.0
+        plate_fx = 0.0
         for i in range(first, last):
             xi = x[i, 0]
             yi = x[i, 1]
@@ -91,11 +92,6 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                     torque[j, 0] -= radius * t1
                     torque[j, 1] -= radius * t2
                     torque[j, 2] -= radius * t3
-        plate_fx = 0.0
-        for i in range(first, last):
-            xi = x[i, 0]
-            yi = x[i, 1]
-            zi = x[i, 2]
             for k in range(gb_start[i], gb_start[i + 1]):
                 b = gb_b[k]
                 delx = xi - bead_position[b, 0] - gb_image[k, 0]
