@@ -84,7 +84,7 @@ def _rebuild(position, velocity, omega, x_out, v_out, w_out, grain_id, ref_posit
     top_base = _wrapped_top_base(top_base_x, plate, lx)
     _move_top_beads(bead_position, top_base, n_bottom, plate)
     cell_start, order, cell_of = cell_bins(position, lx, ly, z_lo, z_hi, cutoff)
-    bounds, chunks = balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks)
+    bounds, chunks = balanced_blocks(gg_start, gb_start, order, n_blocks)
     new_cell = np.empty_like(cell_of)
     _renumber(order, position, velocity, omega, x_out, v_out, w_out, grain_id, ref_position, cell_of, new_cell)
     ng_start, ng_j, ng_image, nb_start, nb_b, nb_image = build_cell_ordered(

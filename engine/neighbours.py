@@ -349,9 +349,11 @@ def carry_history(old_start, old_partner, old_shear, new_start, new_partner, old
 
 
 # The work of a step, in units of about 0.9 ns: fitted to the time of each thread's block
-# in the study's box (16 x 16 x 8, phi = 0.5, F = 4e4) over random splits (2 % rms).
-GG_SLOT_COST = 2        # a grain-grain slot
-GG_CONTACT_COST = 44    # more for a grain-grain slot in contact (with a shear history)
+# in the study's box (16 x 16 x 8, phi = 0.5, F = 4e4) over random splits (2 % rms), as a
+# slot 2 and a contact 44 more; with blocks that are slabs in y, every block holds the same
+# share of contacts among its slots (16 % there), so a slot is charged 2 + 0.16 x 44 = 9 and
+# the shear histories need not be read (the slower of two threads is 1.5 % above the other).
+GG_SLOT_COST = 9        # a grain-grain slot
 GB_SLOT_COST = 12       # a grain-bead slot, in contact or not
 GRAIN_COST = 16         # a grain's own work: zeroing, backstops, kicks, drift, rebuild test
 # and of a list build, in units of a slot (about 24 ns here): a grain's row costs 3 more
@@ -378,11 +380,11 @@ def _split(cost, n_parts):
 
 
 @njit(cache=True, parallel=True)
-def balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks):
+def balanced_blocks(gg_start, gb_start, order, n_blocks):
     """For the grains renumbered by `order` (new grain i was old grain order[i]): the
     thread blocks, that split the work of a step into n_blocks nearly equal parts, and the
     chunks that split the work of a list build so. A grain's work is estimated from its
-    rows in the old lists (slots, and contacts: slots with a shear history)."""
+    rows in the old lists (their slots)."""
     n = order.shape[0]
     if n_blocks == 1:
         whole = np.array([0, n], np.int64)
@@ -392,12 +394,10 @@ def balanced_blocks(gg_start, gg_shear, gb_start, order, n_blocks):
     if gg_start.shape[0] == n + 1:
         for i in prange(n):
             o = order[i]
-            c = GB_SLOT_COST * (gb_start[o + 1] - gb_start[o])
-            for k in range(gg_start[o], gg_start[o + 1]):     # (branch-free: contacts are unpredictable)
-                c += GG_SLOT_COST + GG_CONTACT_COST * ((gg_shear[k, 0] != 0.0) | (gg_shear[k, 1] != 0.0)
-                                                       | (gg_shear[k, 2] != 0.0))
-            step_cost[i] += c
-            build_cost[i] += gg_start[o + 1] - gg_start[o] + gb_start[o + 1] - gb_start[o]
+            gg = gg_start[o + 1] - gg_start[o]
+            gb = gb_start[o + 1] - gb_start[o]
+            step_cost[i] += GG_SLOT_COST * gg + GB_SLOT_COST * gb
+            build_cost[i] += gg + gb
     return _split(step_cost, n_blocks), _split(build_cost, n_blocks)
 
 
