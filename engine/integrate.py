@@ -53,20 +53,31 @@ def _move_top_beads(bead_position, wrapped_top_base, n_bottom, plate):
 
 
 @njit(cache=True, parallel=True)
-def _renumber(order, position, velocity, omega, x_out, v_out, w_out, grain_id, ref_position, cell_of, new_cell):
+def _renumber(order, position, velocity, omega, x_out, v_out, w_out, old_id, grain_id, ref_position, cell_of,
+              new_cell):
     """Slot i takes what slot order[i] held: positions (into x_out, and as the new reference
-    positions of the rebuild test), velocities, spins (into v_out, w_out), grain numbers and
-    cells. Forces and torques are not carried: a rebuild is always followed by a force
-    computation."""
-    gid = grain_id.copy()
+    positions of the rebuild test), velocities, spins (into v_out, w_out), grain numbers
+    (from old_id, a copy of grain_id) and cells. Forces and torques are not carried: a
+    rebuild is always followed by a force computation. (Written out component by component:
+    this loop scales with threads, one over range(3) did not.)"""
     for i in prange(order.shape[0]):
         o = order[i]
-        for a in range(3):
-            x_out[i, a] = position[o, a]
-            ref_position[i, a] = position[o, a]
-            v_out[i, a] = velocity[o, a]
-            w_out[i, a] = omega[o, a]
-        grain_id[i] = gid[o]
+        x0 = position[o, 0]
+        x1 = position[o, 1]
+        x2 = position[o, 2]
+        x_out[i, 0] = x0
+        x_out[i, 1] = x1
+        x_out[i, 2] = x2
+        ref_position[i, 0] = x0
+        ref_position[i, 1] = x1
+        ref_position[i, 2] = x2
+        v_out[i, 0] = velocity[o, 0]
+        v_out[i, 1] = velocity[o, 1]
+        v_out[i, 2] = velocity[o, 2]
+        w_out[i, 0] = omega[o, 0]
+        w_out[i, 1] = omega[o, 1]
+        w_out[i, 2] = omega[o, 2]
+        grain_id[i] = old_id[o]
         new_cell[i] = cell_of[o]
 
 
@@ -86,7 +97,8 @@ def _rebuild(position, velocity, omega, x_out, v_out, w_out, grain_id, ref_posit
     cell_start, order, cell_of = cell_bins(position, lx, ly, z_lo, z_hi, cutoff)
     bounds, chunks = balanced_blocks(gg_start, gb_start, order, n_blocks)
     new_cell = np.empty_like(cell_of)
-    _renumber(order, position, velocity, omega, x_out, v_out, w_out, grain_id, ref_position, cell_of, new_cell)
+    _renumber(order, position, velocity, omega, x_out, v_out, w_out, grain_id.copy(), grain_id, ref_position,
+              cell_of, new_cell)
     ng_start, ng_j, ng_image, nb_start, nb_b, nb_image = build_cell_ordered(
         x_out, new_cell, cell_start, bead_position, lx, ly, z_lo, z_hi, cutoff, bounds, chunks)
     ng_shear = carry_history(gg_start, gg_j, gg_shear, ng_start, ng_j, order, True, chunks)
