@@ -358,6 +358,10 @@ GB_SLOT_COST = 12       # a grain-bead slot, in contact or not
 GRAIN_COST = 16         # a grain's own work: zeroing, backstops, kicks, drift, rebuild test
 # and of a list build, in units of a slot (about 24 ns here): a grain's row costs 3 more
 BUILD_GRAIN_COST = 3
+# A list build is cut into this many chunks per thread block (each thread takes as many in
+# a row): with two threads in the study's box, two chunks took 177 and 316 us (the second
+# thread's one chunk ran slow, for no reason we found), eight took 39-47 us each, 178 us in all.
+BUILD_CHUNKS_PER_BLOCK = 4
 
 
 @njit(cache=True)
@@ -383,7 +387,7 @@ def _split(cost, n_parts):
 def balanced_blocks(gg_start, gb_start, order, n_blocks):
     """For the grains renumbered by `order` (new grain i was old grain order[i]): the
     thread blocks, that split the work of a step into n_blocks nearly equal parts, and the
-    chunks that split the work of a list build so. A grain's work is estimated from its
+    chunks that split the work of a list build into BUILD_CHUNKS_PER_BLOCK times as many. A grain's work is estimated from its
     rows in the old lists (their slots)."""
     n = order.shape[0]
     if n_blocks == 1:
@@ -398,7 +402,7 @@ def balanced_blocks(gg_start, gb_start, order, n_blocks):
             gb = gb_start[o + 1] - gb_start[o]
             step_cost[i] += GG_SLOT_COST * gg + GB_SLOT_COST * gb
             build_cost[i] += gg + gb
-    return _split(step_cost, n_blocks), _split(build_cost, n_blocks)
+    return _split(step_cost, n_blocks), _split(build_cost, BUILD_CHUNKS_PER_BLOCK * n_blocks)
 
 
 @njit(cache=True)
