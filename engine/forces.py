@@ -33,7 +33,7 @@ NEXT_STEP = 2       # and the closing half-kick, the next step's opening one and
 def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                 gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
                 bead_position, n_bottom, v_plate, radius, bead_radius, mass, bead_mass_top, k_n, gamma_n, k_t, mu,
-                dt, update, walls, wall_lo, wall_hi, moves, dtf_m, dtf_i,
+                dt, update, walls, wall_lo, wall_hi, moves, zeroed, dtf_m, dtf_i,
                 ref_position, dx_plate, lx, ly, z_bot, z_top, reach_bot, reach_top, plate_part, block_d2):
     """Contact forces and torques of every grain-grain and grain-bead pair (beads do not
     rotate; bottom beads are immobile, m_eff = m; top beads move at the plate's velocity,
@@ -43,7 +43,8 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
     grains on the top plate goes to plate_part[t]. Then, by `moves`: nothing; v_new, w_new
     = v, w + half-kick (x_new = x); or v_new, w_new = v, w + two half-kicks, x_new = x + dt
     v_new, and each block's largest displacement measures (neighbours.needs_rebuild, with
-    the plate displaced by dx_plate) in block_d2[t]."""
+    the plate displaced by dx_plate) in block_d2[t]; then force and torque are left zero,
+    ready for the next call with `zeroed` (which skips zeroing them)."""
     meff_gg = mass * mass / (mass + mass)
     meff_top = mass * bead_mass_top / (mass + bead_mass_top)
     reach_gg = (2.0 * radius) ** 2
@@ -51,10 +52,11 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
     for t in prange(bounds.shape[0] - 1):
         first = bounds[t]
         last = bounds[t + 1]
-        for i in range(first, last):
-            for a in range(3):
-                force[i, a] = 0.0
-                torque[i, a] = 0.0
+        if not zeroed:
+            for i in range(first, last):
+                for a in range(3):
+                    force[i, a] = 0.0
+                    torque[i, a] = 0.0
         plate_fx = 0.0
         for i in range(first, last):
             xi = x[i, 0]
@@ -138,6 +140,8 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                 for a in range(3):
                     f = dtf_m * force[i, a]
                     q = dtf_i * torque[i, a]
+                    force[i, a] = 0.0      # ready for the next step's sums
+                    torque[i, a] = 0.0
                     vi = v[i, a] + f + f
                     v_new[i, a] = vi
                     w_new[i, a] = w[i, a] + q + q

@@ -168,7 +168,7 @@ def run_steps(n_steps, n_blocks, position, velocity, omega, force, torque, plate
         step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                     gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
                     bead_position, n_bottom, plate[V_PLATE], radius, bead_radius, mass, bead_mass_top,
-                    k_n, gamma_n, k_t, mu, dt, True, walls, wall_lo, wall_hi, moves,
+                    k_n, gamma_n, k_t, mu, dt, True, walls, wall_lo, wall_hi, moves, step > 0,
                     dtf_m, dtf_i, ref_position, dx_guess, lx, ly, z_bot, z_top, reach_bot, reach_top,
                     plate_part, block_d2)
         x, x_new = x_new, x
@@ -214,7 +214,7 @@ def setup(model: Model, state: State) -> None:
                 s.list_blocks, s.gg_start, s.gg_j, s.gg_image, s.gg_shear, s.gb_start, s.gb_b, s.gb_image,
                 s.gb_shear, s.bead_position, model.plates.n_bottom, s.plate[V_PLATE], model.radius,
                 model.bead_radius, model.mass, model.bead_mass_top, model.k_n, model.gamma_n, model.k_t, model.mu,
-                model.dt, False, model.walls, model.wall_lo, model.wall_hi, FORCES_ONLY, 0.0, 0.0,
+                model.dt, False, model.walls, model.wall_lo, model.wall_hi, FORCES_ONLY, False, 0.0, 0.0,
                 s.ref_position, 0.0, model.lx, model.ly, *model.rebuild_geometry(), plate_part,
                 np.zeros((n_blocks, 3)))
     s.plate[F_GRAINS_ON_PLATE] = plate_part.sum()
