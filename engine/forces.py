@@ -123,20 +123,19 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                 if top:
                     plate_fx -= fx
         plate_part[t] = plate_fx
-        if walls:
-            for i in range(first, last):
+        # each grain's backstop force, then (by `moves`) its kicks and drift: one pass
+        d2 = 0.0
+        d2_bot = 0.0
+        d2_top = 0.0
+        for i in range(first, last):
+            if walls:
                 force[i, 2] += wall_force(x[i, 2], v[i, 2], wall_lo, wall_hi, radius, mass, k_n, gamma_n)
-        if moves == CLOSE_STEP:
-            for i in range(first, last):
+            if moves == CLOSE_STEP:
                 for a in range(3):
                     x_new[i, a] = x[i, a]
                     v_new[i, a] = v[i, a] + dtf_m * force[i, a]
                     w_new[i, a] = w[i, a] + dtf_i * torque[i, a]
-        elif moves == NEXT_STEP:
-            d2 = 0.0
-            d2_bot = 0.0
-            d2_top = 0.0
-            for i in range(first, last):
+            elif moves == NEXT_STEP:
                 for a in range(3):
                     f = dtf_m * force[i, a]
                     q = dtf_i * torque[i, a]
@@ -152,6 +151,7 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                 d2 = max(d2, a2)
                 d2_bot = max(d2_bot, b2)
                 d2_top = max(d2_top, c2)
+        if moves == NEXT_STEP:
             block_d2[t, 0] = d2
             block_d2[t, 1] = d2_bot
             block_d2[t, 2] = d2_top
