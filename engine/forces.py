@@ -39,7 +39,8 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
     rotate; bottom beads are immobile, m_eff = m; top beads move at the plate's velocity,
     m_eff = m M_b / (m + M_b), M_b = M / n_top) and the backstops' force, from x, v, w.
     Separations are x_i - x_j - image, the periodic image fixed at the list build; a pair
-    out of contact loses its history. Each block's x force of the
+    out of contact loses its history (written only if it had one: most slots are out of
+    contact, and storing their zeros every step cost 2-3 %). Each block's x force of the
     grains on the top plate goes to plate_part[t]. Then, by `moves`: nothing; v_new, w_new
     = v, w + half-kick (x_new = x); or v_new, w_new = v, w + two half-kicks, x_new = x + dt
     v_new, and each block's largest displacement measures (neighbours.needs_rebuild, with
@@ -69,9 +70,10 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                 delz = zi - x[j, 2]
                 rsq = delx * delx + dely * dely + delz * delz
                 if rsq >= reach_gg:
-                    gg_shear[k, 0] = 0.0
-                    gg_shear[k, 1] = 0.0
-                    gg_shear[k, 2] = 0.0
+                    if gg_shear[k, 0] != 0.0 or gg_shear[k, 1] != 0.0 or gg_shear[k, 2] != 0.0:
+                        gg_shear[k, 0] = 0.0
+                        gg_shear[k, 1] = 0.0
+                        gg_shear[k, 2] = 0.0
                     continue
                 fx, fy, fz, t1, t2, t3, s1, s2, s3 = contact(
                     delx, dely, delz, rsq, radius, radius,
@@ -101,9 +103,10 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                 delz = zi - bead_position[b, 2]
                 rsq = delx * delx + dely * dely + delz * delz
                 if rsq >= reach_gb:
-                    gb_shear[k, 0] = 0.0
-                    gb_shear[k, 1] = 0.0
-                    gb_shear[k, 2] = 0.0
+                    if gb_shear[k, 0] != 0.0 or gb_shear[k, 1] != 0.0 or gb_shear[k, 2] != 0.0:
+                        gb_shear[k, 0] = 0.0
+                        gb_shear[k, 1] = 0.0
+                        gb_shear[k, 2] = 0.0
                     continue
                 top = b >= n_bottom
                 fx, fy, fz, t1, t2, t3, s1, s2, s3 = contact(
