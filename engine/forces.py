@@ -39,8 +39,7 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
     rotate; bottom beads are immobile, m_eff = m; top beads move at the plate's velocity,
     m_eff = m M_b / (m + M_b), M_b = M / n_top) and the backstops' force, from x, v, w.
     Separations are x_i - x_j - image, the periodic image fixed at the list build; a pair
-    out of contact loses its history (written only if it had one: most slots are out of
-    contact, and storing their zeros every step cost 2-3 %). Each block's x force of the
+    out of contact loses its history. Each block's x force of the
     grains on the top plate goes to plate_part[t]. Then, by `moves`: nothing; v_new, w_new
     = v, w + half-kick (x_new = x); or v_new, w_new = v, w + two half-kicks, x_new = x + dt
     v_new, and each block's largest displacement measures (neighbours.needs_rebuild, with
@@ -70,10 +69,9 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                 delz = zi - x[j, 2]
                 rsq = delx * delx + dely * dely + delz * delz
                 if rsq >= reach_gg:
-                    if gg_shear[k, 0] != 0.0 or gg_shear[k, 1] != 0.0 or gg_shear[k, 2] != 0.0:
-                        gg_shear[k, 0] = 0.0
-                        gg_shear[k, 1] = 0.0
-                        gg_shear[k, 2] = 0.0
+                    gg_shear[k, 0] = 0.0
+                    gg_shear[k, 1] = 0.0
+                    gg_shear[k, 2] = 0.0
                     continue
                 fx, fy, fz, t1, t2, t3, s1, s2, s3 = contact(
                     delx, dely, delz, rsq, radius, radius,
@@ -103,10 +101,9 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                 delz = zi - bead_position[b, 2]
                 rsq = delx * delx + dely * dely + delz * delz
                 if rsq >= reach_gb:
-                    if gb_shear[k, 0] != 0.0 or gb_shear[k, 1] != 0.0 or gb_shear[k, 2] != 0.0:
-                        gb_shear[k, 0] = 0.0
-                        gb_shear[k, 1] = 0.0
-                        gb_shear[k, 2] = 0.0
+                    gb_shear[k, 0] = 0.0
+                    gb_shear[k, 1] = 0.0
+                    gb_shear[k, 2] = 0.0
                     continue
                 top = b >= n_bottom
                 fx, fy, fz, t1, t2, t3, s1, s2, s3 = contact(
@@ -126,19 +123,20 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                 if top:
                     plate_fx -= fx
         plate_part[t] = plate_fx
-        # each grain's backstop force, then (by `moves`) its kicks and drift: one pass
-        d2 = 0.0
-        d2_bot = 0.0
-        d2_top = 0.0
-        for i in range(first, last):
-            if walls:
+        if walls:
+            for i in range(first, last):
                 force[i, 2] += wall_force(x[i, 2], v[i, 2], wall_lo, wall_hi, radius, mass, k_n, gamma_n)
-            if moves == CLOSE_STEP:
+        if moves == CLOSE_STEP:
+            for i in range(first, last):
                 for a in range(3):
                     x_new[i, a] = x[i, a]
                     v_new[i, a] = v[i, a] + dtf_m * force[i, a]
                     w_new[i, a] = w[i, a] + dtf_i * torque[i, a]
-            elif moves == NEXT_STEP:
+        elif moves == NEXT_STEP:
+            d2 = 0.0
+            d2_bot = 0.0
+            d2_top = 0.0
+            for i in range(first, last):
                 for a in range(3):
                     f = dtf_m * force[i, a]
                     q = dtf_i * torque[i, a]
@@ -154,7 +152,6 @@ def step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                 d2 = max(d2, a2)
                 d2_bot = max(d2_bot, b2)
                 d2_top = max(d2_top, c2)
-        if moves == NEXT_STEP:
             block_d2[t, 0] = d2
             block_d2[t, 1] = d2_bot
             block_d2[t, 2] = d2_top
