@@ -48,3 +48,12 @@ def test_ordered_flow_exponent():
     runs = _runs(lambda phi, f: 0.7 * f ** 0.5, [0.64, 0.66], [1e3, 1e4, 1e5], regime="ordered", start="ordered")
     fit = fit_ordered(runs, n_boot=50)
     assert fit["alpha"] == pytest.approx(0.5, abs=0.02)
+
+
+def test_fit_errors_unknown_with_one_run_per_cell():
+    """Resampling seeds cannot vary a cell with one run: the error is unknown (NaN), not 0."""
+    runs = _runs(lambda phi, f: 2.0 * f ** 0.3, [0.68], [1e3, 4e4], seeds=1, regime="ordered", start="ordered")
+    fit = fit_ordered(runs, n_boot=50)
+    assert fit["status"] == "ok"
+    assert fit["alpha"] == pytest.approx(0.3, abs=0.05)
+    assert np.isnan(fit["alpha_err"])

@@ -30,11 +30,15 @@ def _cell_means(runs: pd.DataFrame, rng: np.random.Generator | None) -> pd.DataF
 
 
 def _bootstrap(runs, fit, n_boot, seed):
-    """(best fit on the data, standard deviation over bootstrap fits) for every entry of fit's dict."""
+    """(best fit on the data, standard deviation over bootstrap fits) for every entry of fit's dict.
+    With one run in every cell, resampling seeds changes nothing: the errors are then NaN
+    (unknown), not the zero the bootstrap would give."""
     best = fit(_cell_means(runs, None))
+    if n_boot < 2 or runs.groupby(["phi", "force"]).size().max() < 2:
+        return best, {k: math.nan for k in best}
     rng = np.random.default_rng(seed)
     samples = [fit(_cell_means(runs, rng)) for _ in range(n_boot)]
-    err = {k: float(np.nanstd([s[k] for s in samples], ddof=1)) if n_boot > 1 else math.nan for k in best}
+    err = {k: float(np.nanstd([s[k] for s in samples], ddof=1)) for k in best}
     return best, err
 
 
