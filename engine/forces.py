@@ -2,8 +2,8 @@
 the kicks and drift of each grain, in one parallel region.
 
 Each thread owns one block of rows (a slab in y, since grains are numbered in cell
-order, y slowest; blocks balanced by estimated work, neighbours.balanced_blocks). A pair inside a
-block sits in the row of its lower-numbered grain and the thread adds its force to both
+order, y slowest; blocks balanced by estimated work, neighbours.balanced_blocks). A pair
+inside a block sits in the row of its lower-numbered grain and the thread adds its force to both
 grains; a pair across blocks sits in both grains' rows and each thread adds the force on
 its own grain (the two copies of its shear history stay exact negatives of each other).
 So a thread writes only its own grains' forces, torques and histories, and a given thread

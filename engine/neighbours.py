@@ -387,8 +387,9 @@ def _split(cost, n_parts):
 def balanced_blocks(gg_start, gb_start, order, n_blocks):
     """For the grains renumbered by `order` (new grain i was old grain order[i]): the
     thread blocks, that split the work of a step into n_blocks nearly equal parts, and the
-    chunks that split the work of a list build into BUILD_CHUNKS_PER_BLOCK times as many.
-    A grain's work is estimated from its rows in the old lists (their slots)."""
+    chunks that split the work of a list build into BUILD_CHUNKS_PER_BLOCK times as many
+    (one block: one chunk). A grain's work is estimated from its rows in the old lists
+    (their slots)."""
     n = order.shape[0]
     if n_blocks == 1:
         whole = np.array([0, n], np.int64)
