@@ -26,11 +26,15 @@ from .state import F_GRAINS_ON_PLATE, V_PLATE, X_PLATE, X_PLATE_AT_BUILD, Model,
 
 @njit(cache=True)
 def _wrap(x, length):
-    """x in [0, length) for x in (-length, 2 length): exactly Python's x % length there."""
+    """x in [0, length) for x in (-length, 2 length): Python's x % length there, except that a
+    tiny negative x, for which x + length rounds to length, gives 0 (the list build needs
+    positions below length: a grain at length would be binned into cell 0 without the
+    image that makes its neighbours there near)."""
     if x >= length:
         return x - length
     if x < 0.0:
-        return x + length
+        y = x + length
+        return y if y < length else 0.0
     return x
 
 

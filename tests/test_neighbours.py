@@ -177,3 +177,14 @@ def test_state_from_before_thread_blocks_resumes():
     advance(model, old, 50, n_blocks=3)
     advance(model, ref, 50, n_blocks=3)
     np.testing.assert_array_equal(old.by_grain(old.position), ref.by_grain(ref.position))
+
+
+def test_wrap_keeps_positions_below_the_box_length():
+    """x + L rounds to L for a tiny negative x (so does Python's %); a position of exactly L
+    would be binned into cell 0 without the image that makes cell 0's grains its neighbours."""
+    from engine.integrate import _wrap
+    assert -1e-17 % 16.0 == 16.0
+    assert _wrap(-1e-17, 16.0) == 0.0
+    assert _wrap(-0.25, 16.0) == 15.75
+    assert _wrap(16.5, 16.0) == 0.5
+    assert _wrap(3.0, 16.0) == 3.0
