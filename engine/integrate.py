@@ -169,6 +169,8 @@ def run_steps(n_steps, n_blocks, position, velocity, omega, force, torque, plate
         v_guess = plate[V_PLATE] + 2.0 * dtf * (applied_force + plate[F_GRAINS_ON_PLATE]) / plate_mass
         dx_guess = plate[X_PLATE] + dt * v_guess - plate[X_PLATE_AT_BUILD]
         moves = CLOSE_STEP if last else NEXT_STEP
+        # from the second step on, the forces are zero already: the last region's NEXT_STEP
+        # pass left them so (a rebuild in between does not touch them)
         step_forces(x, v, w, x_new, v_new, w_new, force, torque, bounds,
                     gg_start, gg_j, gg_image, gg_shear, gb_start, gb_b, gb_image, gb_shear,
                     bead_position, n_bottom, plate[V_PLATE], radius, bead_radius, mass, bead_mass_top,
