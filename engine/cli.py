@@ -11,7 +11,7 @@ import argparse
 import dataclasses
 import sys
 
-from .params import ParameterError, Params
+from .params import STUDY_PLATE_AREA, ParameterError, Params
 from .start import PackingError
 
 
@@ -24,8 +24,10 @@ def _add_param_options(parser: argparse.ArgumentParser) -> None:
     for f in dataclasses.fields(Params):
         unit = f.metadata.get("unit", "")
         unit_txt = f" [{unit}]" if unit and unit != "1" else ""
-        help_txt = f"{f.metadata.get('help', '')}{unit_txt} (default: {f.default!r})"
-        if f.name == "snapshot_times":
+        help_txt = f"{f.metadata.get('help', '')}{unit_txt}"     # the formatter adds the default
+        if f.name == "force":       # None: not given (--stress or --study-force may give it)
+            g.add_argument(_option(f.name), type=float, default=None, help=help_txt + f" (default: {f.default:g})")
+        elif f.name == "snapshot_times":
             g.add_argument(_option(f.name), type=float, nargs="*", default=(), metavar="T", help=help_txt)
         elif f.name == "start":
             g.add_argument(_option(f.name), choices=["disordered", "ordered"], default=f.default, help=help_txt)
@@ -34,16 +36,35 @@ def _add_param_options(parser: argparse.ArgumentParser) -> None:
 
 
 def params_from_args(args: argparse.Namespace) -> Params:
+    """Params from the options; the force from --force, --stress or --study-force (one at most)."""
     kw = {f.name: getattr(args, f.name) for f in dataclasses.fields(Params)}
     kw["snapshot_times"] = tuple(kw["snapshot_times"])
+    given = [name for name in ("force", "stress", "study_force") if getattr(args, name) is not None]
+    if len(given) > 1:
+        raise ParameterError(f"give one of --force, --stress, --study-force, not {' and '.join(given)}")
+    area = args.lx * args.ly
+    if args.stress is not None:
+        kw["force"] = args.stress * area
+    elif args.study_force is not None:
+        kw["force"] = args.study_force / STUDY_PLATE_AREA * area
+    elif args.force is None:
+        kw["force"] = Params.force
     return Params(**kw)
+
+
+class _DefaultsFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Each option's default once, and none for options without one (None, or a flag)."""
+    def _get_help_string(self, action):
+        if action.default is None or action.default is False:
+            return action.help
+        return super()._get_help_string(action)
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m engine", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="simulate one (phi, F, seed) cell and write one netCDF file",
-                         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                         formatter_class=_DefaultsFormatter)
     run.add_argument("--out", required=True, help="output netCDF file (written whole, under a temporary name first)")
     run.add_argument("--checkpoint", default=None,
                      help="checkpoint file (default: OUT.checkpoint.npz); an existing one for the same run is resumed")
@@ -52,6 +73,11 @@ def build_parser() -> argparse.ArgumentParser:
                      help="if the start cannot be packed, write OUT with status='unpackable' and exit 0 "
                           "(for sweeps: the merge reports the cell)")
     _add_param_options(run)
+    run.add_argument("--stress", type=float, default=None,
+                     help="shear stress sigma = F / (lx ly) [m / (d t^2)], instead of --force")
+    run.add_argument("--study-force", type=float, default=None,
+                     help="the force on the study's 16 x 16 plate at the wanted stress [m d / t^2], instead of "
+                          "--force: F = study_force lx ly / 256")
     sub.add_parser("compile", help="compile the engine into the Numba cache with a tiny run (about 30 s the first "
                                    "time, 1 s when the cache is warm)")
     return parser

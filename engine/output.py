@@ -7,6 +7,7 @@ import datetime
 import json
 import os
 import subprocess
+import warnings
 
 import numpy as np
 import xarray as xr
@@ -17,9 +18,6 @@ from .start import StartInfo
 from .params import Params
 from .record import SERIES, Record
 from .state import V_PLATE, X_PLATE, Model, State
-
-# parameters that may change between a checkpoint and its resumption
-RESUMABLE_CHANGES = ("t_max", "checkpoint_every", "threads")
 
 
 def source_revision() -> str:
@@ -51,7 +49,8 @@ def _param_attrs(p: Params) -> dict:
     return attrs
 
 
-def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_second: float) -> xr.Dataset:
+def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_second: float,
+                  stop: dict) -> xr.Dataset:
     series = {k: np.asarray(v) for k, v in rec.series.items()}
     data = {name: ("time", series[name], {"units": unit, "long_name": long})
             for name, (unit, long) in SERIES.items()}
@@ -89,6 +88,10 @@ def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_s
         "n_grains": p.n_grains,
         "n_beads_per_plate": p.n_beads_per_plate,
         "shear_stress": p.shear_stress,
+        "study_force": p.study_force,
+        "stop_reason": stop["stop_reason"],
+        "t_arrest": stop["t_arrest"],
+        "t_end": state.step * p.dt,
         "collision_time": p.collision_time,
         "wall_lo": model.wall_lo,
         "wall_hi": model.wall_hi,
@@ -108,8 +111,9 @@ def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_s
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def write_run(path: str, p: Params, model: Model, state: State, rec, start, steps_per_second: float) -> None:
-    ds = build_dataset(p, model, state, rec, start, steps_per_second)
+def write_run(path: str, p: Params, model: Model, state: State, rec, start, steps_per_second: float,
+              stop: dict) -> None:
+    ds = build_dataset(p, model, state, rec, start, steps_per_second, stop)
     d = os.path.dirname(os.path.abspath(path))
     os.makedirs(d, exist_ok=True)
     _replace_atomically(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4"))
@@ -125,15 +129,32 @@ def write_failure(path: str, p: Params, status: str, message: str) -> None:
 
 
 # ----- checkpoints ---------------------------------------------------------------
+# A checkpoint is the state and record of a run at one step. The last one, at the run's
+# end, is kept: raising t_max continues from it (the same samples as one longer run).
 
-def _params_key(p: Params) -> str:
+# parameters that may change between a checkpoint and its resumption (snapshot_times: as long
+# as the snapshots already taken stay the same, checked in load_checkpoint)
+RESUMABLE_CHANGES = ("t_max", "checkpoint_every", "threads", "snapshot_times")
+
+
+class CheckpointWarning(UserWarning):
+    """A checkpoint could not be used and was set aside under another name."""
+
+
+def previous_checkpoint(path: str) -> str:
+    return path + ".prev"
+
+
+def _resumable_params(p: Params) -> dict:
     d = p.as_attrs()
     for k in RESUMABLE_CHANGES:
         d.pop(k)
-    return json.dumps(d, sort_keys=True)
+    return d
 
 
 def save_checkpoint(path: str, p: Params, model: Model, state: State, rec, start, wall_time: float) -> None:
+    """Write the checkpoint whole under a temporary name, then make it current; the one it
+    replaces is kept as `previous_checkpoint(path)` until the next is whole."""
     arrays = {f"state.{k}": v for k, v in state.to_arrays().items()}
     arrays["plates.bottom"] = model.plates.bottom
     arrays["plates.top_base"] = model.plates.top_base
@@ -149,7 +170,7 @@ def save_checkpoint(path: str, p: Params, model: Model, state: State, rec, start
     arrays["snapshot_time"] = np.asarray(rec.snapshot_time, float)
     arrays["snapshot_position"] = np.asarray(rec.snapshot_position).reshape(-1, n, 3)
     arrays["initial_position"] = rec.initial_position
-    meta = {"params": _params_key(p), "profile_samples": rec.profile_samples, "wall_time": wall_time,
+    meta = {"params": _resumable_params(p), "profile_samples": rec.profile_samples, "wall_time": wall_time,
             "start": dataclasses.asdict(start), "engine_version": __version__}
     arrays["meta"] = np.array(json.dumps(meta))
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
@@ -157,22 +178,27 @@ def save_checkpoint(path: str, p: Params, model: Model, state: State, rec, start
     def write(tmp):
         with open(tmp, "wb") as fh:
             np.savez(fh, **arrays)
+            fh.flush()
+            os.fsync(fh.fileno())
+        if os.path.exists(path):
+            os.replace(path, previous_checkpoint(path))
     _replace_atomically(path, write)
 
 
-class CheckpointMismatch(RuntimeError):
-    pass
+def _set_aside(path: str, why: str) -> str:
+    """Rename an unusable checkpoint out of the way (never delete: it may be wanted) and warn."""
+    k = 1
+    while os.path.exists(f"{path}.unusable{k}"):
+        k += 1
+    aside = f"{path}.unusable{k}"
+    os.replace(path, aside)
+    warnings.warn(f"checkpoint {path} {why}; set aside as {aside}", CheckpointWarning, stacklevel=3)
+    return aside
 
 
-def load_checkpoint(path: str, p: Params):
-    """(model, state, record, start) from `path`, or None if there is no checkpoint."""
-    if not os.path.exists(path):
-        return None
+def _read_checkpoint(path: str):
     with np.load(path) as z:
         meta = json.loads(str(z["meta"]))
-        if meta["params"] != _params_key(p):
-            raise CheckpointMismatch(
-                f"checkpoint {path} belongs to a run with other parameters; delete it to start afresh")
         state = State.from_arrays({k[len("state."):]: z[k] for k in z.files if k.startswith("state.")})
         plates = Plates(bottom=z["plates.bottom"], top_base=z["plates.top_base"])
         rec = Record()
@@ -187,5 +213,49 @@ def load_checkpoint(path: str, p: Params):
         rec.snapshot_position = list(z["snapshot_position"])
         rec.initial_position = z["initial_position"].copy()
         rec.wall_time = float(meta["wall_time"])
-    model = Model.from_params(p, plates)
-    return model, state, rec, StartInfo(**meta["start"])
+    saved = meta["params"]
+    if isinstance(saved, str):          # checkpoints before 2026-12-15 kept the parameters as one string
+        saved = json.loads(saved)
+    return saved, plates, state, rec, StartInfo(**meta["start"])
+
+
+def _why_not_resumable(saved: dict, p: Params, state: State, rec) -> str | None:
+    """None if the checkpoint belongs to run `p`; else what differs."""
+    now = _resumable_params(p)
+    differ = [f"{k} = {saved.get(k)!r} there, {now.get(k)!r} here" for k in sorted(set(saved) | set(now))
+              if saved.get(k) != now.get(k)]
+    if differ:
+        return "belongs to a run with other parameters (" + "; ".join(differ) + ")"
+    if state.step > p.n_steps:
+        return f"is at t = {state.step * p.dt:g}, beyond t_max = {p.t_max:g}"
+    t_now = state.step * p.dt
+    due = [float(t) for t in p.snapshot_times if t <= t_now + 0.5 * p.dt]   # as simulation._snapshots
+    if sorted(due) != sorted(float(t) for t in rec.snapshot_time):
+        return (f"took snapshots at t = {list(map(float, rec.snapshot_time))}, where this run takes them at "
+                f"{due} up to t = {t_now:g}")
+    return None
+
+
+def load_checkpoint(path: str, p: Params):
+    """(model, state, record, start) from `path`, or from the previous checkpoint beside it,
+    or None. A checkpoint that cannot be read, or that belongs to another run, is set aside
+    with a CheckpointWarning (the run then starts afresh): it never stops the run."""
+    for candidate in (path, previous_checkpoint(path)):
+        if not os.path.exists(candidate):
+            continue
+        try:
+            saved, plates, state, rec, start = _read_checkpoint(candidate)
+        except Exception as e:      # truncated, empty, garbage, or of another format
+            _set_aside(candidate, f"cannot be read ({type(e).__name__}: {e})")
+            continue
+        why = _why_not_resumable(saved, p, state, rec)
+        if why:
+            _set_aside(candidate, why)
+            continue
+        return Model.from_params(p, plates), state, rec, start
+    return None
+
+
+def discard_previous_checkpoint(path: str) -> None:
+    if os.path.exists(previous_checkpoint(path)):
+        os.remove(previous_checkpoint(path))

@@ -17,6 +17,7 @@ GRAIN_VOLUME = math.pi / 6.0
 # dt must resolve a collision with at least this many steps
 MIN_STEPS_PER_COLLISION = 10.0
 PHI_MAX = 0.74          # close packing of spheres
+STUDY_PLATE_AREA = 16.0 * 16.0   # the study's F values are forces on its 16 x 16 plate
 
 
 class ParameterError(ValueError):
@@ -50,7 +51,10 @@ class Params:
     profile_every: float = field(default=1.0, metadata={"unit": "t", "help": "window over which z profiles are averaged"})
     profile_bins: int = field(default=40, metadata={"unit": "1", "help": "number of z bins of the profiles"})
     snapshot_times: tuple = field(default=(), metadata={"unit": "t", "help": "times at which grain positions are saved"})
-    checkpoint_every: float = field(default=0.0, metadata={"unit": "t", "help": "simulated time between checkpoints (0: none)"})
+    checkpoint_every: float = field(default=0.0, metadata={"unit": "t", "help": "simulated time between checkpoints (0: none; the end state is kept in any case)"})
+    arrest_time: float = field(default=0.0, metadata={"unit": "t", "help": "end the run once the plate and grains have been arrested this long (0: never; F > 0 only)"})
+    arrest_velocity: float = field(default=0.05, metadata={"unit": "d / t", "help": "arrested: |v_shear| below this (the regime classifier's jam_velocity)"})
+    arrest_kinetic_energy: float = field(default=1e-3, metadata={"unit": "m d^2 / t^2", "help": "arrested: grains' kinetic energy per grain below this"})
     threads: int = field(default=1, metadata={"unit": "1", "help": "Numba threads"})
 
     # ----- derived quantities -------------------------------------------------
@@ -82,6 +86,11 @@ class Params:
     @property
     def shear_stress(self) -> float:
         return self.force / (self.lx * self.ly)
+
+    @property
+    def study_force(self) -> float:
+        """The force on the study's 16 x 16 plate at this shear stress (the study's F)."""
+        return self.shear_stress * STUDY_PLATE_AREA
 
     @property
     def collision_time(self) -> float:
@@ -119,6 +128,9 @@ class Params:
         need(self.relax_max_iter >= 0, "relax_max_iter", "must be >= 0")
         need(self.profile_bins >= 1, "profile_bins", "must be >= 1")
         need(self.checkpoint_every >= 0.0, "checkpoint_every", "must be >= 0")
+        need(self.arrest_time >= 0.0, "arrest_time", "must be >= 0")
+        for name in ("arrest_velocity", "arrest_kinetic_energy"):
+            need(getattr(self, name) > 0.0, name, "must be > 0")
         need(self.threads >= 1, "threads", "must be >= 1")
         need(self.gamma_n ** 2 / 4.0 < self.k_n / (GRAIN_MASS / 2.0), "gamma_n",
              f"must be below 2 sqrt(k_n / m_eff) = {2 * math.sqrt(2 * self.k_n):.4g} (underdamped contacts)")
@@ -134,6 +146,9 @@ class Params:
         need(all(0.0 <= t <= self.t_max for t in self.snapshot_times), "snapshot_times",
              f"every time must lie in [0, t_max = {self.t_max:g}]")
         need(self.sample_every >= self.dt, "sample_every", f"must be >= dt = {self.dt:g}")
+        # a run ends on a sample, so that extending it gives the samples of one longer run
+        need(self.n_steps % self.steps_per_sample == 0, "t_max",
+             f"must be a whole number of sampling intervals (sample_every = {self.steps_per_sample * self.dt:g})")
         need(self.n_grains >= 1, "phi", "gives no grain in this box")
         return self
 

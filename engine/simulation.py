@@ -1,7 +1,6 @@
 """One sheared run: start, time loop with sampling, checkpoints, and the output file."""
 from __future__ import annotations
 
-import os
 import sys
 import time
 
@@ -11,7 +10,7 @@ import numpy as np
 from .integrate import advance
 from .observables import (accumulate_profiles, contact_stats, kinetic_energy, mean_psi6,
                           structure_factor)
-from .output import load_checkpoint, save_checkpoint, write_run
+from .output import discard_previous_checkpoint, load_checkpoint, save_checkpoint, write_run
 from .params import Params
 from .record import Record
 from .start import initial_state
@@ -73,8 +72,31 @@ def _progress(p: Params, quiet: bool, initial: float):
                 bar_format="{desc} {percentage:3.0f}%|{bar}| t={n:.2f}/{total:g} [{elapsed}<{remaining}{postfix}]")
 
 
+def arrested_since(p: Params, rec: Record, n_grains: int) -> float | None:
+    """The time from which the run has been arrested, if for at least p.arrest_time: every
+    sample since then has |v_shear| < arrest_velocity and the grains' kinetic energy per
+    grain below arrest_kinetic_energy, and some sample before it did not (a plate that has
+    not yet moved, still accelerating from rest, is not arrested). None if not, if early
+    stopping is off, or at F = 0 (nothing to be arrested from). Read from the record alone,
+    so that a resumed or extended run stops where an uninterrupted one does."""
+    if p.arrest_time <= 0 or p.force <= 0:
+        return None
+    v = np.abs(np.asarray(rec.series["v_shear"]))
+    ke = np.asarray(rec.series["kinetic_energy"])
+    moving = np.nonzero((v >= p.arrest_velocity) | (ke >= p.arrest_kinetic_energy * n_grains))[0]
+    if len(moving) == 0:
+        return None
+    first_quiet = moving[-1] + 1
+    window = int(round(p.arrest_time / (p.steps_per_sample * p.dt)))
+    if len(v) - 1 - first_quiet < window:
+        return None
+    return float(rec.series["time"][first_quiet])
+
+
 def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False, log=None) -> str:
-    """Simulate `p` and write `out` (netCDF); resume from `checkpoint` if it holds this run."""
+    """Simulate `p` and write `out` (netCDF). `checkpoint` (default OUT.checkpoint.npz) is
+    resumed if it holds this run, at any earlier t_max: a run that ended is continued from its
+    end state, which is kept there for that purpose."""
     p.validate()
     numba.set_num_threads(min(p.threads, numba.config.NUMBA_NUM_THREADS))
     checkpoint = checkpoint or out + ".checkpoint.npz"
@@ -98,16 +120,17 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     t_wall = time.perf_counter()
     steps_at_start = state.step
     last_ckpt = state.step
-    while state.step < p.n_steps:
-        n = min(chunk, p.n_steps - state.step)
-        advance(model, state, n)
+    t_arrest = arrested_since(p, rec, state.n_grains)
+    while state.step < p.n_steps and t_arrest is None:
+        advance(model, state, chunk)
         t = state.step * p.dt
         sample(model, state, rec, t)
         _profile_sample(p, model, state, rec, t, samples_per_window)
         _snapshots(p, state, rec, t)
+        t_arrest = arrested_since(p, rec, state.n_grains)
         elapsed = time.perf_counter() - t_wall
         if bar is not None:
-            bar.update(n * p.dt)
+            bar.update(chunk * p.dt)
             bar.set_postfix_str(f"v_shear={state.plate[V_PLATE]:.3g}, {(state.step - steps_at_start) / max(elapsed, 1e-9):.0f} steps/s")
         if ckpt_steps and state.step - last_ckpt >= ckpt_steps and state.step < p.n_steps:
             save_checkpoint(checkpoint, p, model, state, rec, start, wall_time=rec.wall_time + elapsed)
@@ -118,9 +141,16 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     rec.wall_time += elapsed
     steps_done = state.step - steps_at_start
     speed = steps_done / elapsed if elapsed > 0 and steps_done > 0 else float("nan")
-    write_run(out, p, model, state, rec, start, steps_per_second=speed)
-    if os.path.exists(checkpoint):
-        os.remove(checkpoint)
+    # the end state first: if the run is killed before its output is whole, the same
+    # command writes the output from it; and a longer t_max continues from it
+    save_checkpoint(checkpoint, p, model, state, rec, start, wall_time=rec.wall_time)
+    discard_previous_checkpoint(checkpoint)
+    stop = {"stop_reason": "arrested" if t_arrest is not None else "t_max",
+            "t_arrest": t_arrest if t_arrest is not None else float("nan")}
+    write_run(out, p, model, state, rec, start, steps_per_second=speed, stop=stop)
+    if t_arrest is not None:
+        say(f"arrested since t = {t_arrest:g} (|v_shear| < {p.arrest_velocity:g}, kinetic energy per grain "
+            f"< {p.arrest_kinetic_energy:g} for {p.arrest_time:g}): stopped at t = {state.step * p.dt:g}")
     say(f"wrote {out}: {steps_done} steps in {elapsed:.1f} s ({speed:.0f} steps/s, "
         f"{speed * p.n_grains:.3g} grain-steps/s), final v_shear = {state.plate[V_PLATE]:.4g}")
     return out

@@ -3,6 +3,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -10,14 +11,19 @@ import xarray as xr
 
 from engine.cli import main
 
-TINY = ["--lx", "4", "--ly", "4", "--lz", "4", "--phi", "0.5", "--force", "2e3", "--sample-every", "0.01",
-        "--profile-every", "0.05", "--quiet"]
+BOX = ["--lx", "4", "--ly", "4", "--lz", "4", "--phi", "0.5", "--sample-every", "0.01", "--profile-every", "0.05",
+       "--quiet"]
+TINY = [*BOX, "--force", "2e3"]
+
+
+def _cli(tmp_path, name, *args):
+    out = tmp_path / name
+    assert main(["run", "--out", str(out), *args]) == 0
+    return out
 
 
 def _run(tmp_path, name, *extra):
-    out = tmp_path / name
-    assert main(["run", "--out", str(out), *TINY, *extra]) == 0
-    return xr.load_dataset(out)
+    return xr.load_dataset(_cli(tmp_path, name, *TINY, *extra))
 
 
 def test_output_schema_has_units_everywhere(tmp_path):
@@ -65,10 +71,95 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path):
     assert ckpt.exists() and not out.exists()       # no partial output, a whole checkpoint
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     res = xr.load_dataset(out)
-    assert not ckpt.exists()                          # cleaned up once the output is whole
+    assert ckpt.exists() and not (tmp_path / "ckpt" / "killed.npz.prev").exists()   # the end state alone
     for name in ["v_shear", "x_plate", "S_k", "psi6", "max_overlap", "profile_vx", "grain_position_final",
                  "grain_velocity_final", "grain_omega_final"]:
         np.testing.assert_array_equal(res[name].values, ref[name].values, err_msg=name)
+
+
+DATA_ATTRS_THAT_MAY_DIFFER = {"wall_time_s", "steps_per_second", "grain_steps_per_second", "created"}
+
+
+def assert_same_run(a, b):
+    """Same variables, same values bit for bit, same attributes but the wall-clock ones."""
+    assert set(a.data_vars) == set(b.data_vars)
+    for name in a.data_vars:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    for name in a.coords:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    keys = (set(a.attrs) | set(b.attrs)) - DATA_ATTRS_THAT_MAY_DIFFER
+    assert {k: str(a.attrs.get(k)) for k in keys} == {k: str(b.attrs.get(k)) for k in keys}
+
+
+def test_raising_t_max_extends_the_run_bit_for_bit(tmp_path):
+    """A run to t = 0.3, then the same command with t_max = 0.6 (and a snapshot added beyond
+    the old end), equals one run to t = 0.6; the extension simulates only the new part."""
+    extend = ["--checkpoint-every", "0.1", "--profile-every", "0.04"]
+    short = _run(tmp_path, "ext.nc", "--t-max", "0.3", "--snapshot-times", "0", "0.3", *extend)
+    assert short.attrs["n_steps"] == 3000 and short.attrs["t_end"] == pytest.approx(0.3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")          # the end state must be taken up, not set aside
+        longer = _run(tmp_path, "ext.nc", "--t-max", "0.6", "--snapshot-times", "0", "0.3", "0.6", *extend)
+    assert not list(tmp_path.glob("*.unusable*"))
+    one = _run(tmp_path, "one.nc", "--t-max", "0.6", "--snapshot-times", "0", "0.3", "0.6", *extend)
+    assert_same_run(longer, one)
+    assert longer.sizes["time"] == 61 and longer.sizes["snapshot_time"] == 3
+    np.testing.assert_array_equal(longer.v_shear.values[:31], short.v_shear.values)
+
+
+def test_a_checkpoint_beyond_t_max_is_set_aside(tmp_path):
+    """Lowering t_max below what was run cannot reuse the end state: the run starts afresh."""
+    _run(tmp_path, "low.nc", "--t-max", "0.2")
+    with pytest.warns(UserWarning, match="beyond t_max"):
+        low = _run(tmp_path, "low.nc", "--t-max", "0.1")
+    assert_same_run(low, _run(tmp_path, "ref.nc", "--t-max", "0.1"))
+    assert (tmp_path / "low.nc.checkpoint.npz.unusable1").exists()
+
+
+def test_stress_and_study_force_give_the_same_run_as_force(tmp_path):
+    """In the 4 x 4 box F = 2000 is sigma = 125, and F = 32000 on the study's 16 x 16 plate."""
+    base = [*BOX, "--t-max", "0.05"]
+    by_force = xr.load_dataset(_cli(tmp_path, "f.nc", *base, "--force", "2000"))
+    by_stress = xr.load_dataset(_cli(tmp_path, "s.nc", *base, "--stress", "125"))
+    by_study = xr.load_dataset(_cli(tmp_path, "p.nc", *base, "--study-force", "32000"))
+    for other in (by_stress, by_study):
+        assert_same_run(by_force, other)
+    assert by_force.attrs["force"] == 2000 and by_force.attrs["shear_stress"] == 125
+    assert by_force.attrs["study_force"] == 32000
+    r = subprocess.run([sys.executable, "-m", "engine", "run", "--out", str(tmp_path / "x.nc"), "--force", "1",
+                        "--stress", "1"], capture_output=True, text=True)
+    assert r.returncode == 2 and "--force" in r.stderr and "--stress" in r.stderr
+
+
+ARREST = ["--lx", "5", "--ly", "5", "--lz", "5", "--phi", "0.68", "--force", "50", "--sample-every", "0.02",
+          "--profile-every", "0.2", "--arrest-time", "1", "--quiet"]
+
+
+def test_an_arrested_run_stops_early_and_says_why(tmp_path):
+    """A dense pack under a small force: the plate moves, stops, and the run ends one
+    arrest_time after it stopped, long before t_max. Extending it changes nothing."""
+    out = tmp_path / "arrest.nc"
+    assert main(["run", "--out", str(out), *ARREST, "--t-max", "6"]) == 0
+    ds = xr.load_dataset(out)
+    assert ds.attrs["stop_reason"] == "arrested"
+    t_arrest, t_end = ds.attrs["t_arrest"], ds.attrs["t_end"]
+    assert 0.2 < t_arrest < 4 and t_end == pytest.approx(t_arrest + 1.0, abs=0.021)
+    assert ds.time.values[-1] == pytest.approx(t_end) and ds.v_shear.max() > 0.05
+    quiet = ds.time >= t_arrest
+    assert (np.abs(ds.v_shear[quiet]) < 0.05).all()
+    assert (ds.kinetic_energy[quiet] < 1e-3 * ds.attrs["n_grains"]).all()
+    assert main(["run", "--out", str(out), *ARREST, "--t-max", "8"]) == 0
+    longer = xr.load_dataset(out)
+    assert longer.attrs["t_end"] == t_end
+    np.testing.assert_array_equal(longer.v_shear.values, ds.v_shear.values)
+
+
+def test_a_plate_that_never_moved_is_not_arrested(tmp_path):
+    """Early stopping needs a plate that moved: at F = 0 nothing stops the run."""
+    out = tmp_path / "still.nc"
+    assert main(["run", "--out", str(out), *ARREST, "--force", "0", "--t-max", "1.5"]) == 0
+    ds = xr.load_dataset(out)
+    assert ds.attrs["stop_reason"] == "t_max" and ds.attrs["t_end"] == pytest.approx(1.5)
 
 
 BAD = [
@@ -80,6 +171,8 @@ BAD = [
     (["--mu", "-0.1"], "mu"),
     (["--start", "crystal"], "start"),
     (["--t-max", "0"], "t_max"),
+    (["--t-max", "1.03"], "t_max"),
+    (["--arrest-time", "-1"], "arrest_time"),
     (["--snapshot-times", "5"], "snapshot_times"),
     (["--no-such-option", "1"], "unrecognized"),
 ]

@@ -1,0 +1,90 @@
+"""Checkpoints cannot trap a run: a damaged one, or one of other parameters, is set aside with
+a warning, and the run resumes from the previous checkpoint or starts afresh, ending with the
+data of an uninterrupted run."""
+import shutil
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from engine.cli import main
+from engine.output import CheckpointWarning, previous_checkpoint
+
+BOX = ["--lx", "4", "--ly", "4", "--lz", "4", "--phi", "0.5", "--sample-every", "0.01", "--profile-every", "0.05",
+       "--checkpoint-every", "0.1", "--quiet"]
+
+
+def _run(out, t_max, force="2e3"):
+    assert main(["run", "--out", str(out), *BOX, "--force", force, "--t-max", str(t_max)]) == 0
+    return xr.load_dataset(out)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    return _run(tmp_path_factory.mktemp("ref") / "ref.nc", 0.3)
+
+
+def _assert_same_data(a, b):
+    for name in a.data_vars:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+
+
+def _checkpoints(tmp_path):
+    """A run's checkpoint at t = 0.2, with the one at t = 0.1 kept as the previous one."""
+    out = tmp_path / "run.nc"
+    ckpt = tmp_path / "run.nc.checkpoint.npz"
+    _run(out, 0.1)
+    shutil.copy(ckpt, tmp_path / "at_0.1.npz")
+    _run(out, 0.2)
+    shutil.copy(tmp_path / "at_0.1.npz", previous_checkpoint(str(ckpt)))
+    return out, ckpt
+
+
+DAMAGE = {
+    "truncated": lambda path: path.write_bytes(path.read_bytes()[: path.stat().st_size // 2]),
+    "zero-length": lambda path: path.write_bytes(b""),
+    "garbage": lambda path: path.write_bytes(np.random.default_rng(0).bytes(5000)),
+}
+
+
+@pytest.mark.parametrize("damage", DAMAGE)
+@pytest.mark.parametrize("with_previous", [True, False], ids=["resume from previous", "start afresh"])
+def test_a_damaged_checkpoint_is_set_aside(tmp_path, reference, damage, with_previous):
+    out, ckpt = _checkpoints(tmp_path)
+    if not with_previous:
+        (tmp_path / "run.nc.checkpoint.npz.prev").unlink()
+    DAMAGE[damage](ckpt)
+    with pytest.warns(CheckpointWarning, match="cannot be read") as caught:
+        res = _run(out, 0.3)
+    assert str(ckpt) in str(caught[0].message)
+    _assert_same_data(res, reference)
+    assert (tmp_path / "run.nc.checkpoint.npz.unusable1").exists()      # kept, under another name
+    assert ckpt.exists() and not (tmp_path / "run.nc.checkpoint.npz.prev").exists()
+
+
+def test_a_damaged_previous_checkpoint_too_means_a_fresh_start(tmp_path, reference):
+    out, ckpt = _checkpoints(tmp_path)
+    DAMAGE["truncated"](ckpt)
+    DAMAGE["zero-length"](tmp_path / "run.nc.checkpoint.npz.prev")
+    with pytest.warns(CheckpointWarning) as caught:
+        res = _run(out, 0.3)
+    assert [str(w.message).split(";")[0].split(" cannot")[0] for w in caught if issubclass(w.category, CheckpointWarning)] == \
+        [f"checkpoint {ckpt}", f"checkpoint {ckpt}.prev"]
+    _assert_same_data(res, reference)
+
+
+def test_a_checkpoint_of_other_parameters_is_set_aside_naming_them(tmp_path, reference):
+    out = tmp_path / "run.nc"
+    _run(out, 0.2, force="1000")
+    with pytest.warns(CheckpointWarning, match=r"other parameters \(force = 1000.0 there, 2000.0 here\)"):
+        res = _run(out, 0.3)
+    _assert_same_data(res, reference)
+
+
+def test_a_kill_between_checkpoint_files_resumes_from_the_previous(tmp_path, reference):
+    """Killed after the current checkpoint was moved aside but before the new one took its
+    place: only the previous one is there, and the run resumes from it."""
+    out, ckpt = _checkpoints(tmp_path)
+    ckpt.unlink()
+    res = _run(out, 0.3)
+    _assert_same_data(res, reference)
