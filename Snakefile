@@ -5,7 +5,12 @@ from snakemake.utils import min_version, validate
 min_version("8.0")
 
 
-configfile: "config/config.yaml"
+# the default config, unless one is given (`--configfile`): Snakemake would merge the two key
+# by key, mixing, say, the default's `study_force` into a grid given by `force`
+if not config:
+
+    configfile: "config/config.yaml"
+
 
 
 validate(config, "workflow/schemas/config.schema.yaml")

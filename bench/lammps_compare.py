@@ -21,7 +21,7 @@ import time
 import numba
 import numpy as np
 
-from engine.analysis.merge import block_sem
+from engine.analysis.stationarity import mean_and_sem
 from engine.integrate import advance, setup
 from engine.lammps_peer import LammpsRun, available
 from engine.params import Params
@@ -116,8 +116,8 @@ def main(argv=None):
     vo = v_shear_series(model, state, args.flow_steps, every, "ours")
     vl = v_shear_series(model, state, args.flow_steps, every, "lammps")
     half = len(vo) // 2
-    mo, eo = vo[half:].mean(), block_sem(vo[half:], 5)
-    ml, el = vl[half:].mean(), block_sem(vl[half:], 5)
+    mo, eo, _ = mean_and_sem(vo[half:])       # errors from the statistical inefficiency (pymbar)
+    ml, el, _ = mean_and_sem(vl[half:])
     t = args.flow_steps * model.dt
     print(f"\nmean v_shear over t in [{t / 2:g}, {t:g}] past the shared state: ours {mo:.3f} ± {eo:.3f}, "
           f"LAMMPS {ml:.3f} ± {el:.3f}; difference {abs(mo - ml) / np.hypot(eo, el):.1f} sigma")

@@ -5,11 +5,11 @@
 # config/paper.yaml is the study's grid. Every key: workflow/schemas/config.schema.yaml.
 grid:
   phi: [0.58, 0.62, 0.65, 0.68]
-  force: [1000, 4000, 16000, 40000]
+  study_force: [1000, 4000, 16000, 40000]
   seeds: [1, 2]
   ordered_starts:
     phi: [0.65, 0.68]
-    force: [1000, 40000]
+    study_force: [1000, 40000]
 engine:
   lx: 8
   ly: 7
@@ -24,12 +24,17 @@ regimes:
   order_psi6: 0.7
   final_window: 0.5
   smooth: 5
+  arrest_time: 2
+  arrest_kinetic_energy: 0.001
+stationarity:
+  min_independent: 20
+  min_fraction: 0.25
+  max_drift: 3
 fits:
-  bagnold_max_force: 16000
+  bagnold_max_study_force: 16000
   phi_min: 0.55
   phi_max: 0.7
-  bootstrap: 200
 figures:
-  timeseries: {force: 4000, phi: [0.58, 0.65, 0.68]}
-  sections: {phi: 0.68, force: 40000, seed: 1, start: ordered}
-  phi_scan_force: 40000
+  timeseries: {study_force: 4000, phi: [0.58, 0.65, 0.68]}
+  sections: {phi: 0.68, study_force: 40000, seed: 1, start: ordered}
+  phi_scan_study_force: 40000

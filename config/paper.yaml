@@ -4,11 +4,11 @@
 # About 1100 runs of up to 8e7 steps: a cluster job (workflow/profiles/slurm).
 grid:
   phi: [0.573, 0.58, 0.587, 0.593, 0.6, 0.608, 0.614, 0.619, 0.63, 0.64, 0.65, 0.66, 0.67, 0.68]
-  force: [1000, 4000, 10000, 40000, 100000]
+  study_force: [1000, 4000, 10000, 40000, 100000]
   seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
   ordered_starts:
     phi: [0.614, 0.619, 0.63, 0.64, 0.65, 0.66, 0.67, 0.68]
-    force: [1000, 4000, 10000, 40000, 100000]
+    study_force: [1000, 4000, 10000, 40000, 100000]
 engine:
   lx: 16
   ly: 16
@@ -23,12 +23,17 @@ regimes:
   order_psi6: 0.7
   final_window: 0.5
   smooth: 20
+  arrest_time: 20
+  arrest_kinetic_energy: 0.001
+stationarity:
+  min_independent: 20
+  min_fraction: 0.25
+  max_drift: 3
 fits:
-  bagnold_max_force: 10000
+  bagnold_max_study_force: 10000
   phi_min: 0.57
   phi_max: 0.7
-  bootstrap: 500
 figures:
-  timeseries: {force: 40000, phi: [0.593, 0.608, 0.614]}
-  sections: {phi: 0.608, force: 40000, seed: 1, start: disordered}
-  phi_scan_force: 40000
+  timeseries: {study_force: 40000, phi: [0.593, 0.608, 0.614]}
+  sections: {phi: 0.608, study_force: 40000, seed: 1, start: disordered}
+  phi_scan_study_force: 40000

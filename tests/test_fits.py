@@ -1,59 +1,82 @@
-"""The fits recover known exponents and phi_c from synthetic viscosities with noise."""
+"""The fits recover known exponents and phi_c from synthetic cells with known errors, use
+stationary cells only, and say what they left out."""
 import numpy as np
 import pandas as pd
 import pytest
 
-from engine.analysis.fits import fit_bagnold, fit_divergence, fit_ordered
+from engine.analysis.fits import fit_bagnold, fit_divergence, fit_ordered, fits_table
 
 
-def _runs(eta_of, phis, forces, seeds=8, noise=0.03, regime="disordered", start="disordered", seed=1):
+def _cells(eta_of, phis, forces, rel_err=0.03, regime="disordered", start="disordered", seed=1, stationary=True):
+    """One row per (phi, F): eta scattered by its own stated relative error."""
     rng = np.random.default_rng(seed)
     rows = []
     for phi in phis:
         for f in forces:
-            for s in range(seeds):
-                eta = eta_of(phi, f) * np.exp(rng.normal(0, noise))
-                rows.append(dict(start=start, phi=phi, force=f, seed=s, status="ok", regime=regime, eta=eta))
+            eta = eta_of(phi, f) * np.exp(rng.normal(0, rel_err))
+            rows.append(dict(start=start, phi=phi, study_force=f, n_ok=2, regime=regime, stationary=stationary,
+                             eta_mean=eta, eta_sem=rel_err * eta))
     return pd.DataFrame(rows)
 
 
-def test_bagnold_exponent_recovered():
-    runs = _runs(lambda phi, f: 3.0 * f ** 0.5 / (0.7 - phi), [0.58, 0.6], [1e3, 4e3, 1e4, 4e4])
-    fits = fit_bagnold(runs, max_force=4e4, n_boot=100)
-    for fit in fits:
-        assert fit["status"] == "ok"
-        assert fit["alpha"] == pytest.approx(0.5, abs=3 * fit["alpha_err"] + 0.01)
-        assert 0 < fit["alpha_err"] < 0.05
+def test_bagnold_exponent_recovered_within_its_error():
+    cells = _cells(lambda phi, f: 3.0 * f ** 0.5 / (0.7 - phi), [0.58, 0.6], [1e3, 4e3, 1e4, 4e4])
+    for fit in fit_bagnold(cells, max_force=4e4):
+        assert fit["status"] == "ok" and fit["n_cells"] == 4 and fit["left_out"] == {}
+        assert fit["alpha"] == pytest.approx(0.5, abs=3 * fit["alpha_err"])
+        assert 0.005 < fit["alpha_err"] < 0.05
+
+
+def test_the_fit_error_follows_the_cells_errors():
+    """Ten times the error per cell, ten times the error of alpha (on the same scatter)."""
+    exact = _cells(lambda phi, f: f ** 0.5, [0.6], [1e3, 4e3, 1e4, 4e4], rel_err=0.0)
+    errs = []
+    for rel in (0.01, 0.1):
+        cells = exact.assign(eta_sem=rel * exact.eta_mean)
+        errs.append(fit_bagnold(cells, 4e4)[0]["alpha_err"])
+    assert errs[1] == pytest.approx(10 * errs[0], rel=1e-6)
+
+
+def test_a_weighted_fit_trusts_the_precise_cells():
+    """Two precise cells on F^0.5 and one imprecise outlier: alpha stays near 0.5."""
+    cells = _cells(lambda phi, f: f ** 0.5, [0.6], [1e3, 1e4, 1e5], rel_err=0.0)
+    cells.loc[2, "eta_mean"] *= 3.0
+    cells["eta_sem"] = cells.eta_mean * np.array([0.01, 0.01, 2.0])
+    assert fit_bagnold(cells, 1e5)[0]["alpha"] == pytest.approx(0.5, abs=0.03)
+
+
+def test_transient_and_jammed_cells_are_left_out_and_counted():
+    cells = _cells(lambda phi, f: f ** 0.5, [0.6], [1e3, 4e3, 1e4, 4e4])
+    cells.loc[0, "stationary"] = False
+    cells.loc[1, "eta_mean"] *= 100.0                 # a jammed cell's number must not count
+    cells.loc[1, "regime"] = "jammed"
+    fit = fit_bagnold(cells, 4e4)[0]
+    assert fit["n_cells"] == 2 and fit["left_out"] == {"transient": 1, "jammed": 1}
+    assert fit["alpha"] == pytest.approx(0.5, abs=0.1)
+    table = fits_table([fit], fit_divergence(cells, 0.5, 0.7), fit_ordered(cells))
+    assert table.left_out[0] == "1 jammed, 1 transient"
 
 
 def test_joint_divergence_fit_recovers_b_and_phi_c():
     phi_c = {1e3: 0.63, 1e4: 0.645, 1e5: 0.66}
     eta_of = lambda phi, f: 2.0 * f ** 0.5 * (phi_c[f] - phi) ** -0.8
-    runs = _runs(eta_of, [0.56, 0.58, 0.59, 0.6, 0.61, 0.62], list(phi_c), noise=0.02)
-    fit = fit_divergence(runs, 0.55, 0.625, n_boot=50)
-    assert fit["status"] == "ok"
-    assert fit["b"] == pytest.approx(0.8, abs=max(3 * fit["b_err"], 0.05))
+    cells = _cells(eta_of, [0.56, 0.58, 0.59, 0.6, 0.61, 0.62], list(phi_c), rel_err=0.02)
+    fit = fit_divergence(cells, 0.55, 0.625)
+    assert fit["status"] == "ok" and fit["n_cells"] == 18
+    assert fit["b"] == pytest.approx(0.8, abs=3 * fit["b_err"])
     for c in fit["phi_c"]:
-        assert c["phi_c"] == pytest.approx(phi_c[c["force"]], abs=max(3 * c["phi_c_err"], 0.005))
+        assert c["phi_c"] == pytest.approx(phi_c[c["study_force"]], abs=3 * c["phi_c_err"])
+        assert 0 < c["phi_c_err"] < 0.01
 
 
 def test_fits_say_when_data_are_missing():
-    runs = _runs(lambda phi, f: 1.0, [0.6], [1e3])
-    assert fit_bagnold(runs, 1e4, n_boot=5)[0]["status"].startswith("needs")
-    assert fit_divergence(runs, 0.5, 0.7, n_boot=5)["status"].startswith("needs")
-    assert fit_ordered(runs, n_boot=5)["status"].startswith("needs")
+    cells = _cells(lambda phi, f: 1.0, [0.6], [1e3])
+    assert fit_bagnold(cells, 1e4)[0]["status"].startswith("needs")
+    assert fit_divergence(cells, 0.5, 0.7)["status"].startswith("needs")
+    assert fit_ordered(cells)["status"].startswith("needs")
 
 
 def test_ordered_flow_exponent():
-    runs = _runs(lambda phi, f: 0.7 * f ** 0.5, [0.64, 0.66], [1e3, 1e4, 1e5], regime="ordered", start="ordered")
-    fit = fit_ordered(runs, n_boot=50)
-    assert fit["alpha"] == pytest.approx(0.5, abs=0.02)
-
-
-def test_fit_errors_unknown_with_one_run_per_cell():
-    """Resampling seeds cannot vary a cell with one run: the error is unknown (NaN), not 0."""
-    runs = _runs(lambda phi, f: 2.0 * f ** 0.3, [0.68], [1e3, 4e4], seeds=1, regime="ordered", start="ordered")
-    fit = fit_ordered(runs, n_boot=50)
-    assert fit["status"] == "ok"
-    assert fit["alpha"] == pytest.approx(0.3, abs=0.05)
-    assert np.isnan(fit["alpha_err"])
+    cells = _cells(lambda phi, f: 0.7 * f ** 0.5, [0.64, 0.66], [1e3, 1e4, 1e5], regime="ordered", start="ordered")
+    fit = fit_ordered(cells)
+    assert fit["alpha"] == pytest.approx(0.5, abs=3 * fit["alpha_err"]) and fit["n_cells"] == 6

@@ -9,13 +9,14 @@ from engine.output import write_failure
 from engine.params import Params
 
 
-def _fake_run(path, v, psi6=0.56, force=4e4):
+def _fake_run(path, v, psi6=0.56, force=4e4, attrs=None):
     t = np.linspace(0, 10, 201)
     n = t.size
-    ds = xr.Dataset({"v_shear": ("time", np.full(n, v, float)), "psi6": ("time", np.full(n, psi6)),
+    v = np.broadcast_to(np.asarray(v, float), (n,))
+    ds = xr.Dataset({"v_shear": ("time", v), "psi6": ("time", np.full(n, psi6)),
                      "S_k": ("time", np.full(n, 2.0)), "S_peak": ("time", np.full(n, 30.0)),
                      "max_overlap": ("time", np.full(n, 1e-3)), "contact_number": ("time", np.full(n, 4.0))},
-                    coords={"time": t}, attrs={"force": force})
+                    coords={"time": t}, attrs={"force": force, **(attrs or {})})
     ds.to_netcdf(path)
 
 
@@ -41,7 +42,7 @@ def test_merge_reports_bad_cells_and_keeps_going(tmp_path):
     cells.append(dict(start="disordered", phi="0.720", force="40000", seed="1"))
     paths.append(str(unpackable))
 
-    ds, runs, table = merge_runs(cells, paths, Thresholds())
+    ds, runs, table = merge_runs(cells, paths, Thresholds(), plate_area=64.0)
     status = dict(zip(runs.path, runs.status))
     assert status[str(corrupt)] == "unreadable"
     assert status[str(tmp_path / "missing.nc")] == "missing"
@@ -50,6 +51,8 @@ def test_merge_reports_bad_cells_and_keeps_going(tmp_path):
     assert row.regime == "disordered" and row.n_ok == 2
     assert row.eta_mean == pytest.approx(np.mean([4e4 / 40, 4e4 / 50]))
     assert row.eta_sem == pytest.approx(np.std([4e4 / 40, 4e4 / 50], ddof=1) / np.sqrt(2))
+    assert row.stationary and row.n_stationary == 2
+    assert row.stress == 4e4 / 64 and row.study_force == 4e4 / 64 * 256
     dense = table.set_index("phi").loc[0.68]
     assert dense.regime == "jammed" and dense.n_ok == 1 and "unreadable" in dense.problems
     assert table.set_index("phi").loc[0.72].regime == "failed"
@@ -57,3 +60,35 @@ def test_merge_reports_bad_cells_and_keeps_going(tmp_path):
     assert set(ds.dims) >= {"start", "phi", "force", "seed", "time"}
     assert float(ds.eta.sel(start="disordered", phi=0.6, force=4e4, seed=1)) == pytest.approx(1000.0)
     assert int(ds.regime_code.sel(start="disordered", phi=0.68, force=4e4, seed=1)) == 2
+
+
+def test_a_run_still_accelerating_is_transient_and_a_settled_one_is_not(tmp_path):
+    t = np.linspace(0, 10, 201)
+    rng = np.random.default_rng(0)
+    rising = 40 * t / 10 + rng.normal(0, 0.2, t.size)
+    settled = 40 * (1 - np.exp(-t / 0.3)) + rng.normal(0, 0.5, t.size)
+    cells, paths = [], []
+    for seed, v in [(1, rising), (2, settled)]:
+        p = tmp_path / f"run{seed}.nc"
+        _fake_run(p, v)
+        cells.append(dict(start="disordered", phi="0.600", force="40000", seed=str(seed)))
+        paths.append(str(p))
+    _, runs, table = merge_runs(cells, paths, Thresholds())
+    r1, r2 = runs.set_index("seed").loc[1], runs.set_index("seed").loc[2]
+    assert not r1.stationary and r1.transient_reason
+    assert r2.stationary and r2.window_start < 3.0
+    assert r2.v_shear_mean == pytest.approx(40, abs=3 * r2.v_shear_sem + 0.1)
+    assert r2.eta_sem == pytest.approx(4e4 * r2.v_shear_sem / r2.v_shear_mean ** 2)
+    cell = table.iloc[0]
+    assert not cell.stationary and cell.n_stationary == 1 and cell.n_transient == 1
+    assert cell.eta_mean == pytest.approx(r2.eta)      # the settled run's number, flagged as transient
+    assert "seed 1" in cell.transient
+
+
+def test_a_run_the_engine_stopped_as_arrested_is_jammed(tmp_path):
+    p = tmp_path / "arrested.nc"
+    _fake_run(p, np.where(np.linspace(0, 10, 201) < 8, 3.0, 0.0), attrs={"stop_reason": "arrested", "t_arrest": 8.0})
+    _, runs, table = merge_runs([dict(start="disordered", phi="0.680", force="40000", seed="1")], [str(p)],
+                                Thresholds())
+    assert runs.regime[0] == "jammed" and runs.t_transition[0] == 8.0 and table.regime[0] == "jammed"
+    assert np.isinf(runs.eta[0]) and np.isnan(table.eta_mean[0])

@@ -16,8 +16,6 @@ def test_steady_disordered_flow():
     v = 40 * (1 - np.exp(-T / 3)) + noise(1.0)
     c = classify(T, v, 0.56 + noise(0.01))
     assert c.regime == DISORDERED and np.isnan(c.t_transition)
-    assert c.v_shear_mean == pytest.approx(40, rel=0.02)
-    assert c.window_start == pytest.approx(50)
 
 
 def test_ordering_jump_is_found_with_its_time():
@@ -27,8 +25,6 @@ def test_ordering_jump_is_found_with_its_time():
     c = classify(T, v, psi6, Thresholds(smooth=5))
     assert c.regime == ORDERED
     assert c.t_transition == pytest.approx(jump, abs=1.0)
-    assert c.v_shear_mean == pytest.approx(70, rel=0.02)        # the window starts after the jump
-    assert c.window_start >= jump
 
 
 def test_arrest_is_found_with_its_time():
@@ -37,6 +33,15 @@ def test_arrest_is_found_with_its_time():
     c = classify(T, v, 0.55 + noise(0.01), Thresholds(jam_velocity=0.05))
     assert c.regime == JAMMED
     assert c.t_transition == pytest.approx(stop, abs=0.5)
+
+
+def test_a_run_the_engine_stopped_as_arrested_is_jammed():
+    """Its series ends soon after the arrest, too soon for the final-window rule."""
+    short = T < 40
+    v = np.where(T[short] < 38, 5.0, 0.0)
+    c = classify(T[short], v, 0.55 + noise(0.01)[short], t_arrest=38.0)
+    assert c.regime == JAMMED and c.t_transition == 38.0
+    assert classify(T[short], v, 0.55 + noise(0.01)[short]).regime == DISORDERED
 
 
 def test_a_brief_order_fluctuation_is_not_ordering():

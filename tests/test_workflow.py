@@ -7,8 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
+import xarray as xr
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -50,7 +52,8 @@ def test_dry_run_plans_every_cell(workdir, configfile):
     cfg = yaml.safe_load((workdir / configfile).read_text())
     g = cfg["grid"]
     o = g.get("ordered_starts", {})
-    expected = len(g["seeds"]) * (len(g["phi"]) * len(g["force"]) + len(o.get("phi", [])) * len(o.get("force", [])))
+    n_forces = lambda section: max((len(section.get(k, [])) for k in ("force", "stress", "study_force")), default=0)
+    expected = len(g["seeds"]) * (len(g["phi"]) * n_forces(g) + len(o.get("phi", [])) * n_forces(o))
     r = _smk(workdir, "-n", "--configfile", configfile)
     assert r.returncode == 0, r.stderr
     counts = _planned(r.stdout)
@@ -63,13 +66,16 @@ def test_paper_grid_size():
     cfg = yaml.safe_load((ROOT / "config" / "paper.yaml").read_text())
     assert cfg["engine"]["lx"] == cfg["engine"]["ly"] == 16 and cfg["engine"]["lz"] == 8
     assert cfg["engine"]["t_max"] == 8000 and len(cfg["grid"]["seeds"]) == 10
-    assert {4e4, 1e5} <= set(cfg["grid"]["force"]) and max(cfg["grid"]["force"]) / min(cfg["grid"]["force"]) >= 100
+    forces = cfg["grid"]["study_force"]
+    assert {4e4, 1e5} <= set(forces) and max(forces) / min(forces) >= 100
 
 
 @pytest.mark.parametrize("edit, word", [
     (lambda c: c["engine"].update(no_such_key=1), "no_such_key"),
     (lambda c: c["grid"].update(phi=[0.8]), "0.8"),
     (lambda c: c["engine"].update(dt=0.01), "0.01"),
+    (lambda c: c["grid"].update(study_force=[1000]), "is not valid under any of the given schemas"),
+    (lambda c: c["stationarity"].update(min_fraction=2), "min_fraction"),
 ])
 def test_bad_config_stops_before_any_job(workdir, edit, word):
     cfg = yaml.safe_load((workdir / "config" / "tiny.yaml").read_text())
@@ -87,6 +93,8 @@ def test_end_to_end_tiny_config(workdir):
     res = workdir / "results"
     cells = pd.read_csv(res / "tables" / "viscosity.csv")
     assert len(cells) == 3 * 2 + 1 and cells.n_ok.sum() == 14
+    assert {"stress", "study_force", "stationary", "eta_sem", "n_independent"} <= set(cells.columns)
+    assert np.allclose(cells.study_force, cells.force * 256 / 25)
     assert set(cells.regime) <= {"disordered", "ordered", "jammed"}
     assert (cells.eta_mean[cells.regime != "jammed"] > 0).all()
     fits = json.loads((res / "fits" / "fits.json").read_text())
@@ -103,6 +111,27 @@ def test_end_to_end_tiny_config(workdir):
     r = _smk(workdir, "--configfile", "config/tiny.yaml", "--report", "report.html")
     assert r.returncode == 0, r.stderr[-3000:]
     assert (workdir / "report.html").stat().st_size > 10000
+    # a longer t_max, the same command: every run continues from its end, as one longer run
+    cfg_path = workdir / "config" / "tiny.yaml"
+    cfg = yaml.safe_load(cfg_path.read_text())
+    cfg["engine"]["t_max"] = 2 * cfg["engine"]["t_max"]
+    cfg_path.write_text(yaml.safe_dump(cfg))
+    r = _smk(workdir, "--cores", "2", "--configfile", "config/tiny.yaml", timeout=900)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    name = "disordered/phi0.550_F2000_seed2"
+    assert "resuming" in (res / "logs" / "simulate" / f"{name}.log").read_text()
+    extended = xr.load_dataset(res / "runs" / f"{name}.nc")
+    assert extended.attrs["t_end"] == pytest.approx(cfg["engine"]["t_max"])
+    one = workdir / "one.nc"
+    e = cfg["engine"]
+    args = ["--phi", "0.55", "--force", "2000", "--seed", "2", "--lx", str(e["lx"]), "--ly", str(e["ly"]),
+            "--lz", str(e["lz"]), "--t-max", str(e["t_max"]), "--sample-every", str(e["sample_every"]),
+            "--profile-every", str(e["profile_every"]), "--snapshot-times", *map(str, e["snapshot_times"]),
+            "--arrest-time", str(cfg["regimes"]["arrest_time"]), "--quiet"]
+    subprocess.run([sys.executable, "-m", "engine", "run", "--out", str(one), *args], check=True)
+    direct = xr.load_dataset(one)
+    for var in direct.data_vars:
+        np.testing.assert_array_equal(extended[var].values, direct[var].values, err_msg=var)
 
 
 def test_slurm_profile_plans_grouped_jobs(workdir):

@@ -23,7 +23,8 @@ REGIME_STYLE = {DISORDERED: dict(marker="o", color="tab:blue", label="disordered
                 JAMMED: dict(marker="x", color="tab:red", label="jammed"),
                 "failed": dict(marker=".", color="0.6", label="could not be prepared")}
 ETA_LABEL = r"$\eta = F/\langle v_{shear}\rangle$  [$m\,d^{-1}t^{-1}$]"
-F_LABEL = r"$F$  [$m\,d\,t^{-2}$]"
+# forces are drawn as the study's: the force on its 16 x 16 plate at the run's shear stress
+F_LABEL = r"$F$ on the study's 16$\times$16 plate ($=256\,\sigma$)  [$m\,d\,t^{-2}$]"
 
 
 def _save(fig, stem: str) -> None:
@@ -41,27 +42,48 @@ def _nearest(values, target):
     return float(values[np.argmin(np.abs(values - target))])
 
 
-def fig_vshear(runs: xr.Dataset, force: float, phis: list[float], stem: str, start: str = "disordered") -> None:
-    """Fig. 1: v_shear(t) at one F for three phi, every seed."""
-    f = _nearest(runs.force.values, force)
+def fig_vshear(runs: xr.Dataset, study_force: float, phis: list[float], stem: str, start: str = "disordered") -> None:
+    """Fig. 1: v_shear(t) at one F for three phi, every seed; each run's stationary part
+    marked by its mean (dashed, from the start of the stationary part on)."""
+    f = _nearest(runs.study_force.values, study_force)
+    box_f = float(runs.force.values[np.argmin(np.abs(runs.study_force.values - f))])
     fig, axes = plt.subplots(len(phis), 1, figsize=(6, 2.2 * len(phis)), sharex=True, squeeze=False)
+    names = {-1: "failed", 0: DISORDERED, 1: ORDERED, 2: JAMMED}
     for ax, phi in zip(axes[:, 0], phis):
         ph = _nearest(runs.phi.values, phi)
-        sel = runs.sel(start=start, force=f, phi=ph)
-        codes = sel.regime_code.values
-        for k, seed in enumerate(sel.seed.values):
-            v = sel.v_shear.sel(seed=seed)
+        sel = runs.sel(start=start, force=box_f, phi=ph)
+        for seed in sel.seed.values:
+            run = sel.sel(seed=seed)
+            v = run.v_shear
             if np.all(np.isnan(v)):
                 continue
-            ax.plot(sel.time, v, lw=0.8, label=f"seed {int(seed)}")
-        names = {-1: "failed", 0: DISORDERED, 1: ORDERED, 2: JAMMED}
-        tally = ", ".join(sorted({names[int(c)] for c in codes}))
-        ax.set_title(rf"$\phi$ = {ph:.3f}, F = {f:g}: {tally}", fontsize=9)
+            line, = ax.plot(sel.time, v, lw=0.8, label=f"seed {int(seed)}")
+            t0, mean = float(run.window_start), float(run.v_shear_mean)
+            if np.isfinite(t0) and np.isfinite(mean):
+                t_end = float(run.t_end)
+                ax.plot([t0, t_end], [mean, mean], ls="--", lw=1.2, color=line.get_color(),
+                        alpha=1.0 if bool(run.stationary) else 0.4)
+        tally = ", ".join(sorted({names[int(c)] for c in sel.regime_code.values}))
+        settled = int(sel.stationary.sum())
+        ax.set_title(rf"$\phi$ = {ph:.3f}, F = {f:g}: {tally}; {settled} of {sel.sizes['seed']} stationary",
+                     fontsize=9)
         ax.set_ylabel(r"$v_{shear}$ [$d/t$]")
         ax.axhline(0, color="0.7", lw=0.5)
-    axes[-1, 0].set_xlabel(r"$t$  [time unit of MODEL.md]")
+    axes[-1, 0].set_xlabel(r"$t$  [time unit of docs/model.md]")
     axes[0, 0].legend(loc="best", ncol=3)
+    fig.text(0.01, -0.01, "dashed: mean over the stationary part (faint: too short to trust)", fontsize=7,
+             color="0.3")
     _save(fig, stem)
+
+
+def _split_settled(g: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    settled = g.stationary.astype(bool)
+    return g[settled], g[~settled]
+
+
+def _transient_points(ax, x, y, yerr=None, label=None):
+    ax.errorbar(x, y, yerr=yerr, fmt="o", mfc="none", mec="0.55", ecolor="0.75", ms=4, capsize=2, ls="none",
+                label=label)
 
 
 def _circles(ax, x, y, color):
@@ -106,89 +128,106 @@ def _power_line(ax, x, c, alpha, **kw):
 
 
 def fig_eta_force(cells: pd.DataFrame, fits: dict, stem: str) -> None:
-    """Fig. 3: eta(F) for several phi in disordered flow with the fitted power laws; inset ordered flow."""
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    """Fig. 3: eta(F) for several phi in disordered flow with the fitted power laws; ordered
+    flow beside it. Transient cells open and grey."""
+    fig, (ax, ins) = plt.subplots(1, 2, figsize=(9, 4.2), gridspec_kw={"width_ratios": [2.2, 1]},
+                                  layout="constrained")
     dis = cells[(cells.start == "disordered") & (cells.regime == DISORDERED)]
     alpha = {round(b["phi"], 6): b for b in fits["bagnold"]}
     colors = plt.cm.viridis(np.linspace(0, 0.9, max(1, dis.phi.nunique())))
+    shown_transient = False
     for color, (phi, g) in zip(colors, dis.groupby("phi")):
-        g = g.sort_values("force")
+        g = g.sort_values("study_force")
         b = alpha.get(round(phi, 6), {})
-        lab = rf"$\phi$ = {phi:.3f}" + (rf", $\alpha$ = {b['alpha']:.2f} ± {b['alpha_err']:.2f}" if b.get("status") == "ok" else "")
-        ax.errorbar(g.force, g.eta_mean, yerr=g.eta_sem.fillna(0), fmt="o", color=color, label=lab, ms=4, capsize=2)
+        lab = rf"$\phi$ = {phi:.3f}"
         if b.get("status") == "ok":
-            sel = g[g.force <= fits["bagnold_max_force"]]
-            _power_line(ax, sel.force, np.log(sel.eta_mean).mean() - b["alpha"] * np.log(sel.force).mean(),
-                        b["alpha"], color=color, lw=0.8)
+            lab += rf", $\alpha$ = {b['alpha']:.2f} ± {b['alpha_err']:.2f}"
+        settled, transient = _split_settled(g)
+        ax.errorbar(settled.study_force, settled.eta_mean, yerr=settled.eta_sem.fillna(0), fmt="o", color=color,
+                    label=lab, ms=4, capsize=2)
+        if len(transient):
+            _transient_points(ax, transient.study_force, transient.eta_mean,
+                              label=None if shown_transient else "transient")
+            shown_transient = True
+        if b.get("status") == "ok":
+            sel = settled[settled.study_force <= fits["bagnold_max_study_force"]]
+            _power_line(ax, sel.study_force, b["log_C"], b["alpha"], color=color, lw=0.8)
     ax.set(xscale="log", yscale="log", xlabel=F_LABEL, ylabel=ETA_LABEL, title="Disordered flow")
     if len(dis) == 0:
         _note(ax, "no cell flowed disordered")
-    ax.legend(loc="best")
-    ins = ax.inset_axes([0.62, 0.08, 0.34, 0.3])
+    ax.legend(loc="best", fontsize=7)
     order = cells[cells.regime == ORDERED]
     if len(order):
         for phi, g in order.groupby("phi"):
-            g = g.sort_values("force")
-            ins.plot(g.force, g.eta_mean, "*-", ms=5, label=f"{phi:.3f}")
-        ins.set(xscale="log", yscale="log")
-        ins.set_title("ordered flow", fontsize=7)
+            g = g.sort_values("study_force")
+            settled, transient = _split_settled(g)
+            ins.errorbar(settled.study_force, settled.eta_mean, yerr=settled.eta_sem.fillna(0), fmt="*-", ms=7,
+                         capsize=2, label=rf"$\phi$ = {phi:.3f}")
+            if len(transient):
+                _transient_points(ins, transient.study_force, transient.eta_mean)
+        o = fits["ordered"]
+        title = "Ordered flow" + (rf": $\alpha$ = {o['alpha']:.2f} ± {o['alpha_err']:.2f}" if o.get("status") == "ok" else "")
+        ins.set(xscale="log", yscale="log", xlabel=r"$F$ (study's plate)", title=title)
+        ins.legend(loc="best", fontsize=7)
     else:
         _note(ins, "no run\nordered")
-        ins.set_xticks([])
-        ins.set_yticks([])
-    ins.tick_params(labelsize=6)
+        ins.set(xticks=[], yticks=[], title="Ordered flow")
     _save(fig, stem)
 
 
 def fig_collapse(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
-    """Fig. 4: eta / A(F) against phi_c(F) - phi for every F; inset phi_c(F)."""
+    """Fig. 4: eta / A(F) against phi_c(F) - phi for every F (stationary cells; the fit's);
+    inset phi_c(F)."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
     if divergence.get("status") != "ok":
         _note(ax, "no divergence fit:\n" + divergence.get("status", ""))
         _save(fig, stem)
         return
     b = divergence["b"]
-    dis = cells[(cells.start == "disordered") & (cells.regime == DISORDERED)]
+    dis = cells[(cells.start == "disordered") & (cells.regime == DISORDERED) & cells.stationary.astype(bool)]
     gaps = []
     for c in divergence["phi_c"]:
-        g = dis[np.isclose(dis.force, c["force"])]
+        g = dis[np.isclose(dis.study_force, c["study_force"])]
         gap = c["phi_c"] - g.phi
         gaps.extend(gap)
         ax.errorbar(gap, g.eta_mean / c["A"], yerr=g.eta_sem.fillna(0) / c["A"], fmt="o", ms=4, capsize=2,
-                    label=f"F = {c['force']:g}")
+                    label=f"F = {c['study_force']:g}")
     gaps = np.array([x for x in gaps if x > 0])
     if len(gaps):
         x = np.geomspace(gaps.min(), gaps.max(), 20)
         ax.plot(x, x ** -b, "k--", lw=1, label=rf"$(\phi_c-\phi)^{{-b}}$, b = {b:.2f} ± {divergence['b_err']:.2f}")
     ax.set(xscale="log", yscale="log", xlabel=r"$\phi_c(F) - \phi$", ylabel=r"$\eta / A(F)$",
-           title="Divergence of the viscosity")
+           title="Divergence of the viscosity (stationary cells)")
     ax.legend(loc="lower left")
     ins = ax.inset_axes([0.62, 0.6, 0.34, 0.34])
     pc = pd.DataFrame(divergence["phi_c"])
-    ins.errorbar(pc.force, pc.phi_c, yerr=pc.phi_c_err, fmt="s-", ms=3, capsize=2)
+    ins.errorbar(pc.study_force, pc.phi_c, yerr=pc.phi_c_err, fmt="s-", ms=3, capsize=2)
     ins.set_xscale("log")
-    ins.set_xlabel("F", fontsize=7)
+    ins.set_xlabel("F (study's plate)", fontsize=7)
     ins.set_ylabel(r"$\phi_c$", fontsize=7)
     ins.tick_params(labelsize=6)
     _save(fig, stem)
 
 
-def fig_eta_sk_phi(cells: pd.DataFrame, force: float, stem: str) -> None:
-    """Fig. 5 (left): eta and S_k against 1/phi at one F, by regime and start."""
-    f = _nearest(cells.force.unique(), force)
-    sel = cells[np.isclose(cells.force, f)]
+def fig_eta_sk_phi(cells: pd.DataFrame, study_force: float, stem: str) -> None:
+    """Fig. 5 (left): eta and S_k against 1/phi at one F, by regime and start; transient
+    cells open and grey."""
+    f = _nearest(cells.study_force.unique(), study_force)
+    sel = cells[np.isclose(cells.study_force, f)]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(5.5, 5.5), sharex=True)
     for (start, regime), g in sel.groupby(["start", "regime"]):
         st = dict(REGIME_STYLE.get(regime, REGIME_STYLE["failed"]))
         st["label"] = f"{st['label']} ({start} start)"
         fill = "none" if start == "ordered" else st["color"]
-        finite = np.isfinite(g.eta_mean)
-        a1.errorbar(1 / g.phi[finite], g.eta_mean[finite], yerr=g.eta_sem[finite].fillna(0), ls="none",
+        settled, transient = _split_settled(g[np.isfinite(g.eta_mean)])
+        a1.errorbar(1 / settled.phi, settled.eta_mean, yerr=settled.eta_sem.fillna(0), ls="none",
                     mfc=fill, capsize=2, **st)
+        if len(transient):
+            _transient_points(a1, 1 / transient.phi, transient.eta_mean, label=f"transient ({start} start)")
         a2.plot(1 / g.phi, g.S_k_after, ls="none", mfc=fill, **st)
-    a1.set(yscale="log", ylabel=ETA_LABEL, title=f"F = {f:g}")
-    a2.set(xlabel=r"$1/\phi$", ylabel=r"$\langle S_k\rangle$, $k = 2\pi/d$ (stationary window)")
-    a1.legend(loc="best")
+    a1.set(yscale="log", ylabel=ETA_LABEL, title=f"F = {f:g} (study's plate)")
+    a2.set(xlabel=r"$1/\phi$", ylabel=r"$\langle S_k\rangle$, $k = 2\pi/d$ (stationary part)")
+    a1.legend(loc="best", fontsize=7)
     if not (cells.regime == ORDERED).any():
         a2.text(0.02, 0.92, "no run of this grid ordered", transform=a2.transAxes, fontsize=8, color="0.3")
     _save(fig, stem)
@@ -206,11 +245,16 @@ def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
             st["marker"] = "+"                          # an open 'x' would look like a full one
             st["markersize"] = 9
         dx = 1.003 if start == "ordered" else 1.0       # ordered starts drawn just beside
-        ax.plot(dx / g.phi, g.force, ls="none", mfc=fill, label=label if label not in seen else None, **st)
+        ax.plot(dx / g.phi, g.study_force, ls="none", mfc=fill, label=label if label not in seen else None, **st)
         seen.add(label)
+    transient = cells[~cells.stationary.astype(bool) & cells.regime.isin([DISORDERED, ORDERED])]
+    if len(transient):
+        dx = np.where(transient.start == "ordered", 1.003, 1.0)
+        ax.plot(dx / transient.phi, transient.study_force, ls="none", marker="o", ms=12, mfc="none", mec="0.6",
+                label="transient (not settled)")
     if divergence.get("status") == "ok":
         pc = pd.DataFrame(divergence["phi_c"]).sort_values("force")
-        ax.plot(1 / pc.phi_c, pc.force, "k--", lw=1, label=r"fitted $1/\phi_c(F)$")
+        ax.plot(1 / pc.phi_c, pc.study_force, "k--", lw=1, label=r"fitted $1/\phi_c(F)$")
     ax.set(yscale="log", xlabel=r"$1/\phi$", ylabel=F_LABEL, title="Flow diagram")
     if not (cells.regime == ORDERED).any():
         ax.text(0.02, 0.02, "no run of this grid ordered", transform=ax.transAxes, fontsize=8, color="0.3")

@@ -1,15 +1,22 @@
-"""Power-law fits of the viscosity, with uncertainties from a bootstrap over seeds.
+"""Power-law fits of the viscosity over stationary cells, weighted by their errors.
 
-- Bagnold: at each phi, eta = C F^alpha over disordered-flow cells with F <= max_force.
-- Divergence: one joint fit eta = A(F) (phi_c(F) - phi)^(-b) over disordered-flow
-  cells with phi in [phi_min, phi_max], b shared by every F.
+- Bagnold: at each phi, eta = C F^alpha over disordered-flow cells (disordered start)
+  with F <= max_force.
+- Divergence: one joint fit eta = A(F) (phi_c(F) - phi)^(-b) over disordered-flow cells
+  with phi in [phi_min, phi_max], b shared by every F.
 - Ordered flow: eta = C F^alpha over ordered-flow cells (all phi together).
-Input: the per-run table of merge.py (columns start, phi, force, seed, regime, eta).
-A fit without enough data says so instead of returning a number.
+
+Input: the per-cell table of merge.py. F is the study's force, the force on its 16 x 16
+plate at the cell's shear stress (column `study_force`), so that fits from boxes of other
+sizes compare. Only stationary cells enter; every fit says how many cells it left out and
+why. Each cell weighs by its error in log eta (eta_sem / eta); parameter errors come from
+the fit's covariance, scaled up by the reduced chi^2 where the scatter exceeds the errors
+(the Birge ratio). A fit without enough data says so instead of returning a number.
 """
 from __future__ import annotations
 
 import math
+from collections import Counter
 
 import numpy as np
 import pandas as pd
@@ -18,124 +25,148 @@ from scipy.optimize import least_squares
 from .regimes import DISORDERED, ORDERED
 
 
-def _cell_means(runs: pd.DataFrame, rng: np.random.Generator | None) -> pd.DataFrame:
-    """Mean eta per (phi, force); with rng, each cell's seeds are resampled with replacement."""
-    rows = []
-    for (phi, force), g in runs.groupby(["phi", "force"]):
-        eta = g.eta.to_numpy(float)
-        if rng is not None:
-            eta = rng.choice(eta, size=len(eta), replace=True)
-        rows.append((phi, force, eta.mean()))
-    return pd.DataFrame(rows, columns=["phi", "force", "eta"])
+def _log_sigma(cells: pd.DataFrame) -> np.ndarray:
+    """Error of log eta per cell; a cell without a finite, positive error weighs like the
+    worst-known cell (unweighted if none is known)."""
+    s = (cells.eta_sem / cells.eta_mean).to_numpy(float)
+    good = np.isfinite(s) & (s > 0)
+    fill = s[good].max() if good.any() else 1.0
+    return np.where(good, s, fill)
 
 
-def _bootstrap(runs, fit, n_boot, seed):
-    """(best fit on the data, standard deviation over bootstrap fits) for every entry of fit's dict.
-    With one run in every cell, resampling seeds changes nothing: the errors are then NaN
-    (unknown), not the zero the bootstrap would give."""
-    best = fit(_cell_means(runs, None))
-    if n_boot < 2 or runs.groupby(["phi", "force"]).size().max() < 2:
-        return best, {k: math.nan for k in best}
-    rng = np.random.default_rng(seed)
-    samples = [fit(_cell_means(runs, rng)) for _ in range(n_boot)]
-    err = {k: float(np.nanstd([s[k] for s in samples], ddof=1)) for k in best}
-    return best, err
+def _weighted_fit(residual, q0, lo, hi, n_points):
+    """Least squares of residual(q) (already divided by the errors): best q and its errors,
+    scaled by sqrt(chi^2 / dof) where that exceeds 1. With no degree of freedom left the
+    errors are those the data's own errors give."""
+    r = least_squares(residual, q0, bounds=(lo, hi))
+    dof = n_points - len(q0)
+    chi2 = float(np.sum(r.fun ** 2))
+    try:
+        cov = np.linalg.inv(r.jac.T @ r.jac)
+        err = np.sqrt(np.diag(cov) * (max(1.0, chi2 / dof) if dof > 0 else 1.0))
+    except np.linalg.LinAlgError:
+        err = np.full(len(q0), math.nan)
+    return r.x, err, chi2, dof
 
 
-def _slope(cells: pd.DataFrame) -> dict:
-    x, y = np.log(cells.force.to_numpy()), np.log(cells.eta.to_numpy())
-    alpha, log_c = np.polyfit(x, y, 1)
-    return {"alpha": float(alpha), "log_C": float(log_c)}
+def _line(force, eta, sigma) -> dict:
+    """log eta = log C + alpha log F, weighted."""
+    x, y = np.log(force), np.log(eta)
+    q, err, chi2, dof = _weighted_fit(lambda q: (q[0] + q[1] * x - y) / sigma,
+                                      np.array([y.mean(), 0.5]), -np.inf, np.inf, len(x))
+    return {"alpha": float(q[1]), "alpha_err": float(err[1]), "log_C": float(q[0]), "chi2": chi2, "dof": dof}
 
 
-def _flowing(runs: pd.DataFrame, regime: str) -> pd.DataFrame:
-    ok = runs[(runs.status == "ok") & (runs.regime == regime) & np.isfinite(runs.eta) & (runs.eta > 0)]
-    return ok[ok.start == "disordered"] if regime == DISORDERED else ok
+def _why_out(row, regime: str, start: str | None) -> str:
+    """'' if the cell may enter a fit of `regime` flow; else why not."""
+    if row.regime == "failed" or not row.n_ok:
+        return "failed"
+    if start is not None and row.start != start:
+        return f"{row.start} start"
+    if row.regime != regime:
+        return str(row.regime)
+    if not row.stationary:
+        return "transient"
+    if not (np.isfinite(row.eta_mean) and row.eta_mean > 0):
+        return "no viscosity"
+    return ""
 
 
-def fit_bagnold(runs: pd.DataFrame, max_force: float, n_boot: int = 200, seed: int = 0) -> list[dict]:
+def _select(cells: pd.DataFrame, regime: str, start: str | None, keep) -> tuple[pd.DataFrame, dict]:
+    """The cells in the fit's range (keep(cells) True) that may enter it, and the count of
+    those left out, by reason."""
+    cand = cells[keep(cells)]
+    why = [_why_out(r, regime, start) for r in cand.itertuples()]
+    used = cand[np.array([w == "" for w in why], dtype=bool)]
+    left_out = dict(Counter(w for w in why if w))
+    return used, left_out
+
+
+def fit_bagnold(cells: pd.DataFrame, max_force: float) -> list[dict]:
     out = []
-    data = _flowing(runs, DISORDERED)
-    data = data[data.force <= max_force]
-    for phi, g in data.groupby("phi"):
-        n_f = g.force.nunique()
+    for phi in sorted(cells.phi.unique()):
+        g_all = cells[np.isclose(cells.phi, phi)]
+        g, left_out = _select(g_all, DISORDERED, "disordered", lambda c: c.study_force <= max_force)
+        n_f = g.study_force.nunique()
+        res = {"phi": float(phi), "n_cells": int(len(g)), "left_out": left_out}
         if n_f < 2:
-            out.append({"phi": float(phi), "status": f"needs >= 2 forces <= {max_force:g}, has {n_f}"})
+            out.append({**res, "status": f"needs stationary disordered flow at >= 2 forces <= {max_force:g}, has {n_f}"})
             continue
-        best, err = _bootstrap(g, _slope, n_boot, seed)
-        out.append({"phi": float(phi), "status": "ok", "alpha": best["alpha"], "alpha_err": err["alpha"],
-                    "n_forces": int(n_f), "n_runs": int(len(g))})
+        fit = _line(g.study_force.to_numpy(float), g.eta_mean.to_numpy(float), _log_sigma(g))
+        out.append({**res, "status": "ok", **fit})
     return out
 
 
-def fit_ordered(runs: pd.DataFrame, n_boot: int = 200, seed: int = 0) -> dict:
-    g = _flowing(runs, ORDERED)
-    n_f = g.force.nunique()
+def fit_ordered(cells: pd.DataFrame) -> dict:
+    g, left_out = _select(cells, ORDERED, None, lambda c: c.regime == ORDERED)
+    res = {"n_cells": int(len(g)), "left_out": left_out}
+    n_f = g.study_force.nunique()
     if n_f < 2:
-        return {"status": f"needs ordered flow at >= 2 forces, has {n_f}"}
-    best, err = _bootstrap(g, lambda c: _slope(c.groupby("force", as_index=False).eta.mean()), n_boot, seed)
-    return {"status": "ok", "alpha": best["alpha"], "alpha_err": err["alpha"], "n_forces": int(n_f), "n_runs": int(len(g))}
+        return {**res, "status": f"needs stationary ordered flow at >= 2 forces, has {n_f}"}
+    return {**res, "status": "ok", **_line(g.study_force.to_numpy(float), g.eta_mean.to_numpy(float), _log_sigma(g))}
 
 
-def _joint(cells: pd.DataFrame, forces: list[float]) -> dict:
-    """Least squares in log eta for b, log A(F), phi_c(F)."""
+def _joint(cells: pd.DataFrame, forces: list[float]):
+    """Weighted least squares in log eta for q = (b, log A(F)..., phi_c(F)...):
+    (q, errors, chi^2, degrees of freedom)."""
     idx = {f: k for k, f in enumerate(forces)}
-    k_of = cells.force.map(idx).to_numpy()
+    k_of = cells.study_force.map(idx).to_numpy()
     phi = cells.phi.to_numpy(float)
-    y = np.log(cells.eta.to_numpy(float))
+    y = np.log(cells.eta_mean.to_numpy(float))
+    sigma = _log_sigma(cells)
     nf = len(forces)
     phi_max = np.array([phi[k_of == k].max() for k in range(nf)])
 
     def residual(q):
         b, log_a, phi_c = q[0], q[1:1 + nf], q[1 + nf:]
         gap = np.maximum(phi_c[k_of] - phi, 1e-12)
-        return log_a[k_of] - b * np.log(gap) - y
+        return (log_a[k_of] - b * np.log(gap) - y) / sigma
 
     q0 = np.concatenate([[0.8], [y[k_of == k].mean() + 0.8 * np.log(0.03) for k in range(nf)], phi_max + 0.03])
     lo = np.concatenate([[0.01], np.full(nf, -np.inf), phi_max + 1e-4])
     hi = np.concatenate([[10.0], np.full(nf, np.inf), np.full(nf, 0.9)])
     q0 = np.clip(q0, lo + 1e-9, hi - 1e-9)
-    r = least_squares(residual, q0, bounds=(lo, hi))
-    out = {"b": float(r.x[0])}
-    for k, f in enumerate(forces):
-        out[f"phi_c@{f:g}"] = float(r.x[1 + nf + k])
-        out[f"log_A@{f:g}"] = float(r.x[1 + k])
-    out["rms_log_residual"] = float(np.sqrt(np.mean(r.fun ** 2)))
-    return out
+    return _weighted_fit(residual, q0, lo, hi, len(y))
 
 
-def fit_divergence(runs: pd.DataFrame, phi_min: float, phi_max: float, n_boot: int = 200, seed: int = 0) -> dict:
-    data = _flowing(runs, DISORDERED)
-    data = data[(data.phi >= phi_min) & (data.phi <= phi_max)]
-    counts = data.groupby("force").phi.nunique()
+def fit_divergence(cells: pd.DataFrame, phi_min: float, phi_max: float) -> dict:
+    in_window = lambda c: (c.phi >= phi_min) & (c.phi <= phi_max)
+    data, left_out = _select(cells, DISORDERED, "disordered", in_window)
+    counts = data.groupby("study_force").phi.nunique()
     forces = [float(f) for f, n in counts.items() if n >= 3]
-    data = data[data.force.isin(forces)]
-    if not forces or data.groupby(["phi", "force"]).ngroups < 2 * len(forces) + 1:
-        return {"status": f"needs >= 3 phi in [{phi_min:g}, {phi_max:g}] of disordered flow at some force; "
-                          f"has {dict(counts.astype(int))}"}
-    best, err = _bootstrap(data, lambda c: _joint(c, forces), n_boot, seed)
-    return {"status": "ok", "b": best["b"], "b_err": err["b"],
-            "phi_c": [{"force": f, "phi_c": best[f"phi_c@{f:g}"], "phi_c_err": err[f"phi_c@{f:g}"],
-                       "A": math.exp(best[f"log_A@{f:g}"])} for f in forces],
-            "rms_log_residual": best["rms_log_residual"], "n_runs": int(len(data)),
-            "window": [phi_min, phi_max]}
+    few = data[~data.study_force.isin(forces)]
+    if len(few):
+        left_out["fewer than 3 phi at its force"] = int(len(few))
+    data = data[data.study_force.isin(forces)]
+    res = {"n_cells": int(len(data)), "left_out": left_out, "window": [phi_min, phi_max]}
+    if not forces:
+        return {**res, "status": f"needs stationary disordered flow at >= 3 phi in [{phi_min:g}, {phi_max:g}] "
+                                 f"at some force; has {dict(counts.astype(int))}"}
+    q, err, chi2, dof = _joint(data, forces)
+    nf = len(forces)
+    return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]),
+            "phi_c": [{"study_force": f, "phi_c": float(q[1 + nf + k]), "phi_c_err": float(err[1 + nf + k]),
+                       "A": math.exp(q[1 + k])} for k, f in enumerate(forces)],
+            "chi2": chi2, "dof": dof}
+
+
+def _left_out_text(d: dict) -> str:
+    return ", ".join(f"{n} {why}" for why, n in sorted(d.get("left_out", {}).items())) or "none"
 
 
 def fits_table(bagnold: list[dict], divergence: dict, ordered: dict) -> pd.DataFrame:
     rows = []
+    row = lambda quantity, d, value, error, phi=math.nan, force=math.nan: {
+        "quantity": quantity, "phi": phi, "study_force": force, "value": value, "error": error,
+        "n_cells": d.get("n_cells", 0), "left_out": _left_out_text(d), "status": d["status"]}
     for b in bagnold:
-        rows.append({"quantity": "alpha (disordered, eta ~ F^alpha)", "phi": b["phi"], "force": math.nan,
-                     "value": b.get("alpha", math.nan), "error": b.get("alpha_err", math.nan), "status": b["status"]})
-    if divergence.get("status") == "ok":
-        rows.append({"quantity": "b (eta ~ (phi_c - phi)^-b)", "phi": math.nan, "force": math.nan,
-                     "value": divergence["b"], "error": divergence["b_err"], "status": "ok"})
-        for c in divergence["phi_c"]:
-            rows.append({"quantity": "phi_c(F)", "phi": math.nan, "force": c["force"], "value": c["phi_c"],
-                         "error": c["phi_c_err"], "status": "ok"})
-    else:
-        rows.append({"quantity": "b (eta ~ (phi_c - phi)^-b)", "phi": math.nan, "force": math.nan,
-                     "value": math.nan, "error": math.nan, "status": divergence["status"]})
-    rows.append({"quantity": "alpha (ordered, eta ~ F^alpha)", "phi": math.nan, "force": math.nan,
-                 "value": ordered.get("alpha", math.nan), "error": ordered.get("alpha_err", math.nan),
-                 "status": ordered["status"]})
+        rows.append(row("alpha (disordered, eta ~ F^alpha)", b, b.get("alpha", math.nan), b.get("alpha_err", math.nan),
+                        phi=b["phi"]))
+    ok = divergence.get("status") == "ok"
+    rows.append(row("b (eta ~ (phi_c - phi)^-b)", divergence, divergence.get("b", math.nan),
+                    divergence.get("b_err", math.nan)))
+    for c in divergence.get("phi_c", []) if ok else []:
+        rows.append(row("phi_c(F)", divergence, c["phi_c"], c["phi_c_err"], force=c["study_force"]))
+    rows.append(row("alpha (ordered, eta ~ F^alpha)", ordered, ordered.get("alpha", math.nan),
+                    ordered.get("alpha_err", math.nan)))
     return pd.DataFrame(rows)

@@ -1,7 +1,13 @@
 """Merge run files into one table: per run, then per (start, phi, F) cell.
 
-A run file that is missing, unreadable or marked unpackable is reported and
-skipped; the merge itself goes on.
+Per run: the regime (regimes.py), then the stationary part of v_shear after the last regime
+change (stationarity.py), and eta = F / <v_shear> over it with a standard error from its
+number of independent samples. A run whose stationary part is too short is `transient`.
+Per cell: eta over the runs of the cell's regime, with an error that carries both the runs'
+own errors and the seed-to-seed scatter; a cell is stationary when all those runs are.
+
+A run file that is missing, unreadable or marked unpackable is reported and skipped; the
+merge itself goes on.
 """
 from __future__ import annotations
 
@@ -13,7 +19,9 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from .regimes import JAMMED, REGIMES, Thresholds, cell_regime, classify
+from ..params import STUDY_PLATE_AREA
+from .regimes import JAMMED, ORDERED, REGIMES, Thresholds, cell_regime, classify
+from .stationarity import Criteria, stationary_part
 
 SERIES_KEPT = ("v_shear", "psi6", "S_k", "S_peak")
 REGIME_CODES = {name: code for code, name in enumerate(REGIMES)}
@@ -31,10 +39,17 @@ class RunSummary:
     message: str = ""
     regime: str = "failed"
     t_transition: float = math.nan
-    window_start: float = math.nan
+    t_end: float = math.nan        # time reached (arrested runs stop early)
+    stationary: bool = False       # flowing, with a stationary part long enough to trust
+    transient_reason: str = ""
+    window_start: float = math.nan # start of the stationary part of v_shear
+    n_independent: float = math.nan
+    inefficiency: float = math.nan # g = 1 + 2 tau of v_shear there, in samples
+    drift: float = math.nan
     v_shear_mean: float = math.nan
-    v_shear_sem: float = math.nan  # block-averaged standard error within the window
+    v_shear_sem: float = math.nan
     eta: float = math.nan
+    eta_sem: float = math.nan
     S_k_before: float = math.nan
     S_k_after: float = math.nan
     psi6_after: float = math.nan
@@ -43,16 +58,8 @@ class RunSummary:
     contact_number: float = math.nan
 
 
-def block_sem(x: np.ndarray, n_blocks: int = 10) -> float:
-    """Standard error of the mean of a correlated series from n_blocks block means."""
-    x = np.asarray(x, float)
-    if len(x) < 2 * n_blocks:
-        return float(np.std(x, ddof=1) / np.sqrt(len(x))) if len(x) > 1 else math.nan
-    means = np.array([b.mean() for b in np.array_split(x, n_blocks)])
-    return float(means.std(ddof=1) / np.sqrt(n_blocks))
-
-
-def summarise_run(path: str, cell: dict, th: Thresholds) -> tuple[RunSummary, xr.Dataset | None]:
+def summarise_run(path: str, cell: dict, th: Thresholds,
+                  criteria: Criteria = Criteria()) -> tuple[RunSummary, xr.Dataset | None]:
     base = dict(path=path, start=cell["start"], phi=float(cell["phi"]), force=float(cell["force"]), seed=int(cell["seed"]))
     if not os.path.exists(path):
         return RunSummary(status="missing", message="no such file", **base), None
@@ -64,70 +71,123 @@ def summarise_run(path: str, cell: dict, th: Thresholds) -> tuple[RunSummary, xr
         return RunSummary(status=str(ds.attrs["status"]), message=str(ds.attrs.get("message", "")), **base), None
     if "v_shear" not in ds or ds.sizes.get("time", 0) < 2:
         return RunSummary(status="unreadable", message="no v_shear time series", **base), None
-    t = ds.time.values
-    c = classify(t, ds.v_shear.values, ds.psi6.values, th)
-    win = t >= c.window_start
-    before = t < c.window_start
+    t, v = ds.time.values, ds.v_shear.values
+    c = classify(t, v, ds.psi6.values, th, t_arrest=float(ds.attrs.get("t_arrest", math.nan)))
+    s = RunSummary(status="ok", regime=c.regime, t_transition=c.t_transition, t_end=float(t[-1]),
+                   max_overlap=float(ds.max_overlap.values.max()), **base)
+    if c.regime == JAMMED:
+        s.eta = math.inf
+        win = t >= c.t_transition
+    else:
+        # the stationary part is sought after the last regime change: ordering, or the start
+        t_from = c.t_transition if c.regime == ORDERED else t[1]
+        st = stationary_part(t, v, t_from)
+        s.transient_reason = criteria.why_transient(st, span=float(t[-1] - t_from))
+        s.stationary = not s.transient_reason and st.mean > 0
+        if st.n_samples and st.mean <= 0:
+            s.transient_reason = s.transient_reason or "mean v_shear <= 0"
+        s.window_start, s.n_independent, s.inefficiency, s.drift = st.t_start, st.n_independent, st.inefficiency, st.drift
+        s.v_shear_mean, s.v_shear_sem = st.mean, st.sem
+        if st.mean > 0:
+            s.eta = base["force"] / st.mean
+            s.eta_sem = base["force"] * st.sem / st.mean ** 2
+        win = t >= st.t_start if st.n_samples else t >= t[-1]
+    before = t < (s.window_start if np.isfinite(s.window_start) else c.t_transition)
     before[0] = False if before.sum() > 1 else before[0]     # leave out the t = 0 state where possible
-    s = RunSummary(status="ok", regime=c.regime, t_transition=c.t_transition, window_start=c.window_start,
-                   v_shear_mean=c.v_shear_mean, v_shear_sem=block_sem(ds.v_shear.values[win]),
-                   eta=(base["force"] / c.v_shear_mean) if c.regime != JAMMED and c.v_shear_mean > 0 else math.inf,
-                   S_k_before=float(ds.S_k.values[before].mean()) if before.any() else math.nan,
-                   S_k_after=float(ds.S_k.values[win].mean()),
-                   psi6_after=float(ds.psi6.values[win].mean()),
-                   S_peak_after=float(ds.S_peak.values[win].mean()),
-                   max_overlap=float(ds.max_overlap.values.max()),
-                   contact_number=float(ds.contact_number.values[win].mean()), **base)
+    s.S_k_before = float(ds.S_k.values[before].mean()) if before.any() else math.nan
+    s.S_k_after = float(ds.S_k.values[win].mean())
+    s.psi6_after = float(ds.psi6.values[win].mean())
+    s.S_peak_after = float(ds.S_peak.values[win].mean())
+    s.contact_number = float(ds.contact_number.values[win].mean())
     return s, ds[list(SERIES_KEPT)]
 
 
-def merge_runs(cells: list[dict], paths: list[str], th: Thresholds) -> tuple[xr.Dataset, pd.DataFrame, pd.DataFrame]:
-    """(runs dataset over start, phi, force, seed[, time]; per-run table; per-cell table)."""
+def merge_runs(cells: list[dict], paths: list[str], th: Thresholds, criteria: Criteria = Criteria(),
+               plate_area: float = STUDY_PLATE_AREA) -> tuple[xr.Dataset, pd.DataFrame, pd.DataFrame]:
+    """(runs dataset over start, phi, force, seed[, time]; per-run table; per-cell table).
+    `plate_area` = lx ly of the runs' box: the tables give each force also as the shear
+    stress and as the study's force (on its 16 x 16 plate) at that stress."""
     summaries, series = [], []
     for cell, path in zip(cells, paths):
-        s, ts = summarise_run(path, cell, th)
+        s, ts = summarise_run(path, cell, th, criteria)
         summaries.append(s)
         if ts is not None:
             series.append(ts.expand_dims(start=[s.start], phi=[s.phi], force=[s.force], seed=[s.seed]))
-    runs = pd.DataFrame([asdict(s) for s in summaries])
+    runs = with_stress(pd.DataFrame([asdict(s) for s in summaries]), plate_area)
     idx = ["start", "phi", "force", "seed"]
-    scalars = runs.set_index(idx).drop(columns=["path", "message", "status", "regime"]).to_xarray()
+    scalars = (runs.set_index(idx).drop(columns=["path", "message", "status", "regime", "transient_reason",
+                                                 "stress", "study_force"]).to_xarray())
+    scalars["stationary"] = scalars["stationary"].fillna(False).astype(bool)
     scalars["regime_code"] = runs.set_index(idx)["regime"].map(REGIME_CODES).fillna(FAILED_CODE).astype(int).to_xarray()
     scalars["regime_code"].attrs = {"flag_values": np.array([FAILED_CODE, *REGIME_CODES.values()]),
                                     "flag_meanings": "failed " + " ".join(REGIMES)}
     ds = xr.merge([scalars, *series], join="outer", compat="no_conflicts") if series else scalars
-    units = {"eta": "m / (d t)", "v_shear_mean": "d / t", "v_shear_sem": "d / t", "t_transition": "t",
-             "window_start": "t", "max_overlap": "d", "force": "m d / t^2", "phi": "1"}
+    ds = ds.assign_coords(stress=("force", ds.force.values / plate_area),
+                          study_force=("force", ds.force.values / plate_area * STUDY_PLATE_AREA))
+    units = {"eta": "m / (d t)", "eta_sem": "m / (d t)", "v_shear_mean": "d / t", "v_shear_sem": "d / t",
+             "t_transition": "t", "t_end": "t", "window_start": "t", "max_overlap": "d", "force": "m d / t^2",
+             "stress": "m / (d t^2)", "study_force": "m d / t^2", "phi": "1", "n_independent": "1",
+             "inefficiency": "samples"}
     for k, u in units.items():
         if k in ds:
             ds[k].attrs["units"] = u
-    ds["eta"].attrs["long_name"] = "effective viscosity F / <v_shear> over the stationary window"
+    ds["eta"].attrs["long_name"] = "effective viscosity F / <v_shear> over the stationary part of v_shear"
+    ds["study_force"].attrs["long_name"] = "force on the study's 16 x 16 plate at the same shear stress"
     ds.attrs["regime_thresholds"] = str(asdict(th))
+    ds.attrs["stationarity_criteria"] = str(asdict(criteria))
+    ds.attrs["plate_area"] = plate_area
     return ds, runs, cell_table(runs)
+
+
+def with_stress(table: pd.DataFrame, plate_area: float) -> pd.DataFrame:
+    """`table` with the shear stress F / (lx ly) and the study's force at that stress beside F."""
+    at = table.columns.get_loc("force") + 1
+    table.insert(at, "stress", table.force / plate_area)
+    table.insert(at + 1, "study_force", table.force / plate_area * STUDY_PLATE_AREA)
+    return table
+
+
+def combine_seeds(eta: np.ndarray, sem: np.ndarray) -> tuple[float, float]:
+    """Mean of the runs' eta and its standard error: the seed-to-seed scatter s / sqrt(n), or,
+    where the runs' own errors are larger (s estimates them plus the scatter beyond them),
+    those: SE^2 = max(s^2, mean(sem_i^2)) / n. One run: its own error."""
+    n = len(eta)
+    if n == 0:
+        return math.nan, math.nan
+    if n == 1:
+        return float(eta[0]), float(sem[0])
+    var = max(float(np.var(eta, ddof=1)), float(np.mean(np.square(sem))))
+    return float(np.mean(eta)), math.sqrt(var / n)
 
 
 def cell_table(runs: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for (start, phi, force), g in runs.groupby(["start", "phi", "force"], sort=True):
         ok = g[g.status == "ok"]
-        flowing = ok[ok.regime != JAMMED]
-        eta = flowing.eta.to_numpy(float)
-        n = len(eta)
+        regime = cell_regime(list(ok.regime)) if len(ok) else "failed"
+        same = ok[(ok.regime == regime) & (regime != JAMMED)]
+        settled = same[same.stationary.astype(bool)]
+        used = settled if len(settled) else same          # a transient cell keeps a number, flagged
+        eta, eta_sem = combine_seeds(used.eta.to_numpy(float), used.eta_sem.to_numpy(float))
+        v, v_sem = combine_seeds(used.v_shear_mean.to_numpy(float), used.v_shear_sem.to_numpy(float))
+        mean = lambda col: float(ok[col].mean()) if len(ok) and ok[col].notna().any() else math.nan
         rows.append({
-            "start": start, "phi": phi, "force": force, "n_runs": len(g), "n_ok": len(ok),
-            "regime": cell_regime(list(ok.regime)) if len(ok) else "failed",
+            "start": start, "phi": phi, "force": force, "stress": g.stress.iloc[0], "study_force": g.study_force.iloc[0],
+            "n_runs": len(g), "n_ok": len(ok), "regime": regime,
             "n_disordered": int((ok.regime == "disordered").sum()), "n_ordered": int((ok.regime == "ordered").sum()),
             "n_jammed": int((ok.regime == "jammed").sum()),
-            "eta_mean": float(eta.mean()) if n else math.nan,
-            "eta_sem": float(eta.std(ddof=1) / np.sqrt(n)) if n > 1 else math.nan,
-            "v_shear_mean": float(ok.v_shear_mean.mean()) if len(ok) else math.nan,
-            "v_shear_sem": float(ok.v_shear_mean.std(ddof=1) / np.sqrt(len(ok))) if len(ok) > 1 else math.nan,
-            "t_transition_mean": float(ok.t_transition.mean()) if ok.t_transition.notna().any() else math.nan,
-            "S_k_before": float(ok.S_k_before.mean()) if len(ok) else math.nan,
-            "S_k_after": float(ok.S_k_after.mean()) if len(ok) else math.nan,
-            "psi6_after": float(ok.psi6_after.mean()) if len(ok) else math.nan,
-            "S_peak_after": float(ok.S_peak_after.mean()) if len(ok) else math.nan,
+            "stationary": bool(len(same) and len(settled) == len(same)),
+            "n_stationary": len(settled), "n_transient": len(same) - len(settled),
+            "eta_mean": eta, "eta_sem": eta_sem, "v_shear_mean": v, "v_shear_sem": v_sem,
+            "n_independent": float(used.n_independent.sum()) if len(used) else math.nan,
+            "window_start_mean": float(used.window_start.mean()) if len(used) else math.nan,
+            "t_end_max": float(ok.t_end.max()) if len(ok) else math.nan,
+            "t_transition_mean": mean("t_transition"),
+            "S_k_before": mean("S_k_before"), "S_k_after": mean("S_k_after"), "psi6_after": mean("psi6_after"),
+            "S_peak_after": mean("S_peak_after"),
             "max_overlap": float(ok.max_overlap.max()) if len(ok) else math.nan,
+            "transient": "; ".join(f"seed {r.seed}: {r.transient_reason}" for r in same.itertuples()
+                                   if not r.stationary),
             "problems": "; ".join(f"seed {r.seed}: {r.status} ({r.message})" for r in g.itertuples() if r.status != "ok"),
         })
     return pd.DataFrame(rows)

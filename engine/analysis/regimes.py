@@ -1,16 +1,17 @@
 """Regime of one run from its time series: disordered flow, ordered flow, or jammed.
 
 Rules (thresholds from the config's `regimes` section):
-- jammed: the plate's mean |v_shear| over the final `final_window` (fraction of
-  the run) is below `jam_velocity` (d / t). Arrest time: the first sample
-  after which |v_shear| stays below `jam_velocity`.
+- jammed: the run was stopped by the engine as arrested (its `stop_reason`), or
+  the plate's mean |v_shear| over the final `final_window` (fraction of the
+  run) is below `jam_velocity` (d / t). Arrest time: the engine's, or the
+  first sample after which |v_shear| stays below `jam_velocity`.
 - ordered flow: not jammed, and the running mean of psi6 (in-layer hexatic
   order; layering alone is not order, MODEL.md) over `smooth` samples rises
   above `order_psi6` and stays above it to the end. Transition time: the first
   such sample.
 - disordered flow: everything else.
-The stationary window for the viscosity is the final `final_window` of the
-run, or the part after the transition if that is shorter.
+The viscosity is read from the stationary part of v_shear after the last
+regime change (stationarity.py), not here.
 """
 from __future__ import annotations
 
@@ -38,8 +39,6 @@ class Thresholds:
 class Classification:
     regime: str
     t_transition: float            # ordering or arrest time; nan for steady disordered flow
-    window_start: float            # start of the stationary window
-    v_shear_mean: float            # mean v_shear over the window
 
 
 def _stays_from(mask: np.ndarray) -> int | None:
@@ -58,23 +57,23 @@ def _running_mean(x: np.ndarray, n: int) -> np.ndarray:
     return np.concatenate([head, (c[n:] - c[:-n]) / n])
 
 
-def classify(time: np.ndarray, v_shear: np.ndarray, psi6: np.ndarray, th: Thresholds = Thresholds()) -> Classification:
+def classify(time: np.ndarray, v_shear: np.ndarray, psi6: np.ndarray, th: Thresholds = Thresholds(),
+             t_arrest: float = float("nan")) -> Classification:
+    """The run's regime; `t_arrest`: the time from which the engine found it arrested (it
+    then stopped the run), nan if it did not."""
     time = np.asarray(time, float)
     v = np.asarray(v_shear, float)
+    if np.isfinite(t_arrest):
+        return Classification(JAMMED, float(t_arrest))
     final = time >= time[-1] - th.final_window * (time[-1] - time[0])
-    v_final = float(np.mean(v[final]))
     if np.mean(np.abs(v[final])) < th.jam_velocity:
         i = _stays_from(np.abs(v) < th.jam_velocity)
-        t_arrest = float(time[i]) if i is not None else float(time[final][0])
-        return Classification(JAMMED, t_arrest, float(time[final][0]), v_final)
+        return Classification(JAMMED, float(time[i]) if i is not None else float(time[final][0]))
     order = _running_mean(np.asarray(psi6, float), th.smooth) > th.order_psi6
     i = _stays_from(order)
     if i is not None:
-        t_order = float(time[i])
-        start = max(t_order, float(time[final][0]))
-        window = time >= start
-        return Classification(ORDERED, t_order, start, float(np.mean(v[window])))
-    return Classification(DISORDERED, float("nan"), float(time[final][0]), v_final)
+        return Classification(ORDERED, float(time[i]))
+    return Classification(DISORDERED, float("nan"))
 
 
 def cell_regime(regimes: list[str]) -> str:

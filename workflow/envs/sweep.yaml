@@ -11,6 +11,7 @@ dependencies:
   - matplotlib
   - scipy
   - tqdm
+  - pymbar
   - pip
   - pip:
       - -e ../..

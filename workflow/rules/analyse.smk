@@ -20,13 +20,15 @@ rule merge:
     params:
         cells=grid_cells(),
         regimes=config["regimes"],
+        stationarity=config["stationarity"],
+        plate_area=PLATE_AREA,
     script:
         "../scripts/merge.py"
 
 
 rule fit:
     input:
-        run_table="results/tables/runs.csv",
+        cells="results/tables/viscosity.csv",
     output:
         json="results/fits/fits.json",
         table=report("results/fits/fits.csv", caption="../report/fits.rst", category="Tables"),

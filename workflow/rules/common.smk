@@ -5,8 +5,12 @@ import itertools
 wildcard_constraints:
     start="disordered|ordered",
     phi=r"[0-9]+\.[0-9]{3}",
-    force=r"[0-9]+",
+    force=r"[0-9]+(\.[0-9]+)?",
     seed=r"[0-9]+",
+
+
+STUDY_PLATE_AREA = 16.0 * 16.0  # the study's F values are forces on its 16 x 16 plate
+PLATE_AREA = config["engine"].get("lx", 16.0) * config["engine"].get("ly", 16.0)
 
 
 def fmt_phi(phi):
@@ -14,7 +18,24 @@ def fmt_phi(phi):
 
 
 def fmt_force(force):
-    return f"{float(force):.0f}"
+    """F in the file name: decimal, at most 4 decimals, no trailing zeros (218.75, 40000)."""
+    text = f"{float(force):.4f}".rstrip("0").rstrip(".")
+    return text or "0"
+
+
+def box_forces(section):
+    """The forces on this box's plate of a grid section, from whichever of `force` (on this
+    box's plate), `stress` (F / (lx ly)) or `study_force` (on the study's 16 x 16 plate at
+    the same stress) it gives (the schema allows one)."""
+    if "stress" in section:
+        return [s * PLATE_AREA for s in section["stress"]]
+    if "study_force" in section:
+        return [f * PLATE_AREA / STUDY_PLATE_AREA for f in section["study_force"]]
+    return list(section.get("force", []))
+
+
+def study_to_box(study_force):
+    return fmt_force(study_force * PLATE_AREA / STUDY_PLATE_AREA)
 
 
 RUN_PATTERN = "results/runs/{start}/phi{phi}_F{force}_seed{seed}.nc"
@@ -24,10 +45,10 @@ def grid_cells():
     """Every (start, phi, force, seed) of the config, as dicts of formatted wildcards."""
     g = config["grid"]
     cells = []
-    for phi, force, seed in itertools.product(g["phi"], g["force"], g["seeds"]):
+    for phi, force, seed in itertools.product(g["phi"], box_forces(g), g["seeds"]):
         cells.append(dict(start="disordered", phi=fmt_phi(phi), force=fmt_force(force), seed=str(seed)))
     o = g.get("ordered_starts") or {}
-    for phi, force, seed in itertools.product(o.get("phi", []), o.get("force", []), g["seeds"]):
+    for phi, force, seed in itertools.product(o.get("phi", []), box_forces(o), g["seeds"]):
         cells.append(dict(start="ordered", phi=fmt_phi(phi), force=fmt_force(force), seed=str(seed)))
     return cells
 
@@ -37,9 +58,13 @@ def run_files():
 
 
 def engine_options(wildcards):
-    """The config's engine section as command-line options (validated by the schema)."""
+    """The config's engine section as command-line options (validated by the schema), and the
+    early stop of arrested runs from the regimes section (arrested: |v_shear| < jam_velocity)."""
+    r = config["regimes"]
+    settings = {**config["engine"], "arrest_time": r["arrest_time"], "arrest_velocity": r["jam_velocity"],
+                "arrest_kinetic_energy": r["arrest_kinetic_energy"]}
     opts = []
-    for key, value in config["engine"].items():
+    for key, value in settings.items():
         flag = "--{}".format(key.replace("_", "-"))
         values = value if isinstance(value, list) else [value]
         opts.append(" ".join([flag, *map(str, values)]))
@@ -71,4 +96,5 @@ def figure_outputs(name, caption):
 
 def sections_run():
     s = config["figures"]["sections"]
-    return RUN_PATTERN.format(start=s["start"], phi=fmt_phi(s["phi"]), force=fmt_force(s["force"]), seed=s["seed"])
+    return RUN_PATTERN.format(start=s["start"], phi=fmt_phi(s["phi"]), force=study_to_box(s["study_force"]),
+                              seed=s["seed"])

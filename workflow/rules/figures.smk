@@ -87,7 +87,7 @@ rule fig_eta_sk_phi:
         "results/logs/figures/fig5_eta_sk_phi.log",
     params:
         figure="eta_sk_phi",
-        options={"force": config["figures"]["phi_scan_force"]},
+        options={"study_force": config["figures"]["phi_scan_study_force"]},
     script:
         "../scripts/figure.py"
 

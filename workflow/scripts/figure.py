@@ -13,7 +13,7 @@ def main(figure, inputs, options, png):
     fits = json.load(open(inputs["fits"])) if "fits" in inputs else None
     cells = pd.read_csv(inputs["cells"]) if "cells" in inputs else None
     if figure == "vshear":
-        figures.fig_vshear(xr.load_dataset(inputs["runs"]), options["force"], options["phi"], stem)
+        figures.fig_vshear(xr.load_dataset(inputs["runs"]), options["study_force"], options["phi"], stem)
     elif figure == "sections":
         figures.fig_sections(xr.load_dataset(inputs["run"]), stem)
     elif figure == "eta_force":
@@ -21,7 +21,7 @@ def main(figure, inputs, options, png):
     elif figure == "collapse":
         figures.fig_collapse(cells, fits["divergence"], stem)
     elif figure == "eta_sk_phi":
-        figures.fig_eta_sk_phi(cells, options["force"], stem)
+        figures.fig_eta_sk_phi(cells, options["study_force"], stem)
     elif figure == "flow_diagram":
         figures.fig_flow_diagram(cells, fits["divergence"], stem)
     else:

@@ -1,4 +1,4 @@
-"""Snakemake script: power-law fits of the viscosity (fits.json, fits.csv)."""
+"""Snakemake script: power-law fits of the viscosity over stationary cells (fits.json, fits.csv)."""
 import json
 import sys
 
@@ -7,14 +7,13 @@ import pandas as pd
 from engine.analysis.fits import fit_bagnold, fit_divergence, fit_ordered, fits_table
 
 
-def main(run_table, fits, out_json, out_table):
-    runs = pd.read_csv(run_table)
-    n_boot, seed = int(fits["bootstrap"]), int(fits.get("bootstrap_seed", 0))
-    bagnold = fit_bagnold(runs, fits["bagnold_max_force"], n_boot, seed)
-    divergence = fit_divergence(runs, fits["phi_min"], fits["phi_max"], n_boot, seed)
-    ordered = fit_ordered(runs, n_boot, seed)
-    result = {"bagnold": bagnold, "bagnold_max_force": fits["bagnold_max_force"], "divergence": divergence,
-              "ordered": ordered}
+def main(cell_table, fits, out_json, out_table):
+    cells = pd.read_csv(cell_table)
+    bagnold = fit_bagnold(cells, fits["bagnold_max_study_force"])
+    divergence = fit_divergence(cells, fits["phi_min"], fits["phi_max"])
+    ordered = fit_ordered(cells)
+    result = {"bagnold": bagnold, "bagnold_max_study_force": fits["bagnold_max_study_force"],
+              "divergence": divergence, "ordered": ordered}
     with open(out_json, "w") as fh:
         json.dump(result, fh, indent=2)
     table = fits_table(bagnold, divergence, ordered)
@@ -24,4 +23,4 @@ def main(run_table, fits, out_json, out_table):
 
 if __name__ == "__main__" and "snakemake" in globals():
     sys.stderr = open(snakemake.log[0], "w")
-    main(snakemake.input.run_table, snakemake.params.fits, snakemake.output.json, snakemake.output.table)
+    main(snakemake.input.cells, snakemake.params.fits, snakemake.output.json, snakemake.output.table)

@@ -3,11 +3,12 @@ import sys
 
 from engine.analysis.merge import merge_runs
 from engine.analysis.regimes import Thresholds
+from engine.analysis.stationarity import Criteria
 
 
-def main(cells, paths, regimes, out_runs, out_run_table, out_cells):
-    th = Thresholds.from_config(regimes)
-    ds, runs, table = merge_runs(cells, paths, th)
+def main(cells, paths, regimes, stationarity, plate_area, out_runs, out_run_table, out_cells):
+    ds, runs, table = merge_runs(cells, paths, Thresholds.from_config(regimes), Criteria.from_config(stationarity),
+                                 plate_area)
     ds.to_netcdf(out_runs, engine="netcdf4")
     runs.to_csv(out_run_table, index=False)
     table.to_csv(out_cells, index=False)
@@ -15,10 +16,13 @@ def main(cells, paths, regimes, out_runs, out_run_table, out_cells):
     print(f"merged {len(runs)} runs: {len(runs) - len(bad)} ok, {len(bad)} not", file=sys.stderr)
     for r in bad.itertuples():
         print(f"  {r.path}: {r.status}: {r.message}", file=sys.stderr)
-    print(table[["start", "phi", "force", "regime", "eta_mean", "eta_sem"]].to_string(), file=sys.stderr)
+    print(table[["start", "phi", "study_force", "regime", "stationary", "eta_mean", "eta_sem"]].to_string(),
+          file=sys.stderr)
+    for r in table[table.transient != ""].itertuples():
+        print(f"  transient: {r.start} phi = {r.phi:g}, F = {r.study_force:g} (study): {r.transient}", file=sys.stderr)
 
 
 if __name__ == "__main__" and "snakemake" in globals():
     sys.stderr = open(snakemake.log[0], "w")
-    main(snakemake.params.cells, list(snakemake.input), snakemake.params.regimes,
-         snakemake.output.runs, snakemake.output.run_table, snakemake.output.cells)
+    main(snakemake.params.cells, list(snakemake.input), snakemake.params.regimes, snakemake.params.stationarity,
+         snakemake.params.plate_area, snakemake.output.runs, snakemake.output.run_table, snakemake.output.cells)
