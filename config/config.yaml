@@ -1,29 +1,34 @@
-# The small default sweep: an 8 x 7 x 8 box (ly = 7 holds 8 close-packed rows, so the
-# ordered start is a true crystal) and short runs, on 2 cores in minutes. F is the force on
-# this box's plate: the shear stress F / (lx ly) is 256/56 = 4.6 times the study's box at equal F.
-# It shows flowing and jammed cells and the protocol dependence of an ordered start;
-# config/paper.yaml is the study's grid. Every key: workflow/schemas/config.schema.yaml.
+# The small default sweep: on 2 cores in about 5 minutes, the study's physics from stationary
+# data. Its forces are the study's (`study_force`: the force on the study's 16 x 16 plate at
+# the same shear stress), so this 8 x 8 x 8 box, a quarter of the study's plate, runs at the
+# study's stresses; and its plate mass is the study's per area (300 m on 16 x 16 is 75 m on
+# 8 x 8), so the plate answers as fast as the study's. Like the study's 16 x 16, 8 x 8 is
+# incommensurate with close-packed rows (an 8 x 7 box, which holds 8 rows, crystallised at
+# phi = 0.62). One seed and t = 80: the small forces need that long to settle, and the 6
+# minute budget then leaves one run per cell. What it shows: reports/default/README.md.
+# Every key: workflow/schemas/config.schema.yaml.
 grid:
-  phi: [0.58, 0.62, 0.65, 0.68]
-  study_force: [1000, 4000, 16000, 40000]
-  seeds: [1, 2]
+  phi: [0.58, 0.61, 0.635, 0.655]
+  study_force: [4000, 16000, 40000]
+  seeds: [1]
   ordered_starts:
-    phi: [0.65, 0.68]
-    study_force: [1000, 40000]
+    phi: [0.655]
+    study_force: [16000]
 engine:
   lx: 8
-  ly: 7
+  ly: 8
   lz: 8
-  t_max: 10
+  plate_mass: 75
+  t_max: 80
   sample_every: 0.05
-  profile_every: 1.0
-  snapshot_times: [0, 5, 10]
-  checkpoint_every: 2.5
+  profile_every: 2.0
+  snapshot_times: [0, 40, 80]
+  checkpoint_every: 10
 regimes:
   jam_velocity: 0.05
   order_psi6: 0.7
   final_window: 0.5
-  smooth: 5
+  smooth: 100
   arrest_time: 2
   arrest_kinetic_energy: 0.001
 stationarity:
@@ -35,6 +40,6 @@ fits:
   phi_min: 0.55
   phi_max: 0.7
 figures:
-  timeseries: {study_force: 4000, phi: [0.58, 0.65, 0.68]}
-  sections: {phi: 0.68, study_force: 40000, seed: 1, start: ordered}
+  timeseries: {study_force: 4000, phi: [0.58, 0.61, 0.655]}
+  sections: {phi: 0.655, study_force: 16000, seed: 1, start: ordered}
   phi_scan_study_force: 40000

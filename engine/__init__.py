@@ -16,7 +16,7 @@ def _cache_per_source_version() -> None:
     import numba
 
     digest = hashlib.sha1()
-    for path in sorted(Path(__file__).parent.rglob("*.py")):
+    for path in sorted(Path(__file__).parent.glob("*.py")):     # the kernels; analysis/ has none
         digest.update(path.read_bytes())
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     numba.config.CACHE_DIR = str(base / "granular-shear" / "numba" / digest.hexdigest()[:16])

@@ -49,8 +49,9 @@ def test_merge_reports_bad_cells_and_keeps_going(tmp_path):
     assert status[str(unpackable)] == "unpackable"
     row = table.set_index("phi").loc[0.6]
     assert row.regime == "disordered" and row.n_ok == 2
-    assert row.eta_mean == pytest.approx(np.mean([4e4 / 40, 4e4 / 50]))
-    assert row.eta_sem == pytest.approx(np.std([4e4 / 40, 4e4 / 50], ddof=1) / np.sqrt(2))
+    study_force = 4e4 * 256 / 64                 # eta is the study's: its force on its 16 x 16 plate
+    assert row.eta_mean == pytest.approx(np.mean([study_force / 40, study_force / 50]))
+    assert row.eta_sem == pytest.approx(np.std([study_force / 40, study_force / 50], ddof=1) / np.sqrt(2))
     assert row.stationary and row.n_stationary == 2
     assert row.stress == 4e4 / 64 and row.study_force == 4e4 / 64 * 256
     dense = table.set_index("phi").loc[0.68]
@@ -58,7 +59,7 @@ def test_merge_reports_bad_cells_and_keeps_going(tmp_path):
     assert table.set_index("phi").loc[0.72].regime == "failed"
     # the dataset is indexed by the cell; time series come along for readable runs
     assert set(ds.dims) >= {"start", "phi", "force", "seed", "time"}
-    assert float(ds.eta.sel(start="disordered", phi=0.6, force=4e4, seed=1)) == pytest.approx(1000.0)
+    assert float(ds.eta.sel(start="disordered", phi=0.6, force=4e4, seed=1)) == pytest.approx(4000.0)
     assert int(ds.regime_code.sel(start="disordered", phi=0.68, force=4e4, seed=1)) == 2
 
 

@@ -63,10 +63,12 @@ def fig_vshear(runs: xr.Dataset, study_force: float, phis: list[float], stem: st
                 t_end = float(run.t_end)
                 ax.plot([t0, t_end], [mean, mean], ls="--", lw=1.2, color=line.get_color(),
                         alpha=1.0 if bool(run.stationary) else 0.4)
-        tally = ", ".join(sorted({names[int(c)] for c in sel.regime_code.values}))
-        settled = int(sel.stationary.sum())
-        ax.set_title(rf"$\phi$ = {ph:.3f}, F = {f:g}: {tally}; {settled} of {sel.sizes['seed']} stationary",
-                     fontsize=9)
+        codes = sel.regime_code.values
+        tally = ", ".join(sorted({names[int(c)] for c in codes}))
+        flowing = int(np.isin(codes, [0, 1]).sum())
+        if flowing:
+            tally += f"; {int(sel.stationary.sum())} of {flowing} flowing runs stationary"
+        ax.set_title(rf"$\phi$ = {ph:.3f}, F = {f:g}: {tally}", fontsize=9)
         ax.set_ylabel(r"$v_{shear}$ [$d/t$]")
         ax.axhline(0, color="0.7", lw=0.5)
     axes[-1, 0].set_xlabel(r"$t$  [time unit of docs/model.md]")
@@ -141,7 +143,7 @@ def fig_eta_force(cells: pd.DataFrame, fits: dict, stem: str) -> None:
         b = alpha.get(round(phi, 6), {})
         lab = rf"$\phi$ = {phi:.3f}"
         if b.get("status") == "ok":
-            lab += rf", $\alpha$ = {b['alpha']:.2f} ± {b['alpha_err']:.2f}"
+            lab += rf", $\alpha$ = {b['alpha']:.3f} ± {b['alpha_err']:.1g}"
         settled, transient = _split_settled(g)
         ax.errorbar(settled.study_force, settled.eta_mean, yerr=settled.eta_sem.fillna(0), fmt="o", color=color,
                     label=lab, ms=4, capsize=2)
@@ -166,7 +168,7 @@ def fig_eta_force(cells: pd.DataFrame, fits: dict, stem: str) -> None:
             if len(transient):
                 _transient_points(ins, transient.study_force, transient.eta_mean)
         o = fits["ordered"]
-        title = "Ordered flow" + (rf": $\alpha$ = {o['alpha']:.2f} ± {o['alpha_err']:.2f}" if o.get("status") == "ok" else "")
+        title = "Ordered flow" + (rf": $\alpha$ = {o['alpha']:.3f} ± {o['alpha_err']:.1g}" if o.get("status") == "ok" else "")
         ins.set(xscale="log", yscale="log", xlabel=r"$F$ (study's plate)", title=title)
         ins.legend(loc="best", fontsize=7)
     else:
@@ -253,7 +255,7 @@ def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
         ax.plot(dx / transient.phi, transient.study_force, ls="none", marker="o", ms=12, mfc="none", mec="0.6",
                 label="transient (not settled)")
     if divergence.get("status") == "ok":
-        pc = pd.DataFrame(divergence["phi_c"]).sort_values("force")
+        pc = pd.DataFrame(divergence["phi_c"]).sort_values("study_force")
         ax.plot(1 / pc.phi_c, pc.study_force, "k--", lw=1, label=r"fitted $1/\phi_c(F)$")
     ax.set(yscale="log", xlabel=r"$1/\phi$", ylabel=F_LABEL, title="Flow diagram")
     if not (cells.regime == ORDERED).any():

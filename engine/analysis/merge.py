@@ -2,7 +2,9 @@
 
 Per run: the regime (regimes.py), then the stationary part of v_shear after the last regime
 change (stationarity.py), and eta = F / <v_shear> over it with a standard error from its
-number of independent samples. A run whose stationary part is too short is `transient`.
+number of independent samples. F there is the study's force, 256 sigma (the force on the
+study's 16 x 16 plate at the run's shear stress), so that boxes of any size give the study's
+eta; in the study's box it is the force on the plate. A run whose stationary part is too short is `transient`.
 Per cell: eta over the runs of the cell's regime, with an error that carries both the runs'
 own errors and the seed-to-seed scatter; a cell is stationary when all those runs are.
 
@@ -58,8 +60,8 @@ class RunSummary:
     contact_number: float = math.nan
 
 
-def summarise_run(path: str, cell: dict, th: Thresholds,
-                  criteria: Criteria = Criteria()) -> tuple[RunSummary, xr.Dataset | None]:
+def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Criteria(),
+                  plate_area: float = STUDY_PLATE_AREA) -> tuple[RunSummary, xr.Dataset | None]:
     base = dict(path=path, start=cell["start"], phi=float(cell["phi"]), force=float(cell["force"]), seed=int(cell["seed"]))
     if not os.path.exists(path):
         return RunSummary(status="missing", message="no such file", **base), None
@@ -81,7 +83,7 @@ def summarise_run(path: str, cell: dict, th: Thresholds,
     else:
         # the stationary part is sought after the last regime change: ordering, or the start
         t_from = c.t_transition if c.regime == ORDERED else t[1]
-        st = stationary_part(t, v, t_from)
+        st = stationary_part(t, v, t_from, criteria.min_fraction)
         s.transient_reason = criteria.why_transient(st, span=float(t[-1] - t_from))
         s.stationary = not s.transient_reason and st.mean > 0
         if st.n_samples and st.mean <= 0:
@@ -89,8 +91,9 @@ def summarise_run(path: str, cell: dict, th: Thresholds,
         s.window_start, s.n_independent, s.inefficiency, s.drift = st.t_start, st.n_independent, st.inefficiency, st.drift
         s.v_shear_mean, s.v_shear_sem = st.mean, st.sem
         if st.mean > 0:
-            s.eta = base["force"] / st.mean
-            s.eta_sem = base["force"] * st.sem / st.mean ** 2
+            study_force = base["force"] / plate_area * STUDY_PLATE_AREA
+            s.eta = study_force / st.mean
+            s.eta_sem = study_force * st.sem / st.mean ** 2
         win = t >= st.t_start if st.n_samples else t >= t[-1]
     before = t < (s.window_start if np.isfinite(s.window_start) else c.t_transition)
     before[0] = False if before.sum() > 1 else before[0]     # leave out the t = 0 state where possible
@@ -109,7 +112,7 @@ def merge_runs(cells: list[dict], paths: list[str], th: Thresholds, criteria: Cr
     stress and as the study's force (on its 16 x 16 plate) at that stress."""
     summaries, series = [], []
     for cell, path in zip(cells, paths):
-        s, ts = summarise_run(path, cell, th, criteria)
+        s, ts = summarise_run(path, cell, th, criteria, plate_area)
         summaries.append(s)
         if ts is not None:
             series.append(ts.expand_dims(start=[s.start], phi=[s.phi], force=[s.force], seed=[s.seed]))
@@ -131,7 +134,8 @@ def merge_runs(cells: list[dict], paths: list[str], th: Thresholds, criteria: Cr
     for k, u in units.items():
         if k in ds:
             ds[k].attrs["units"] = u
-    ds["eta"].attrs["long_name"] = "effective viscosity F / <v_shear> over the stationary part of v_shear"
+    ds["eta"].attrs["long_name"] = ("effective viscosity F / <v_shear> over the stationary part of v_shear, "
+                                    "F the study's force (256 sigma)")
     ds["study_force"].attrs["long_name"] = "force on the study's 16 x 16 plate at the same shear stress"
     ds.attrs["regime_thresholds"] = str(asdict(th))
     ds.attrs["stationarity_criteria"] = str(asdict(criteria))

@@ -3,10 +3,13 @@
 The MD standard, pymbar's `timeseries` module (Chodera, J. Chem. Theory Comput. 12, 1799,
 2016): the start t0 of the stationary part is the one that keeps the most independent
 samples, N_eff = (N - t0) / g, where g = 1 + 2 tau is the statistical inefficiency of the
-series from t0 on (tau: its integrated autocorrelation time, in samples). The standard
-error of the mean is then s / sqrt(N_eff). A further check that pymbar does not make: the
-two halves of the stationary part must agree within their errors (`drift`), or a series
-still creeping up would pass as stationary with a large g.
+series from t0 on (tau: its integrated autocorrelation time, in samples), as pymbar's
+`detect_equilibration` does. Two departures from it, both because a run's last stretch is
+not evidence enough: t0 is sought only where at least `min_fraction` of the series remains
+(pymbar alone picked the last 11 samples of a series wandering slowly, where g of so few
+samples came out 1.1), and the two halves of the stationary part must agree within their
+errors (`drift`), or a series still creeping up would pass as stationary with a large g.
+The standard error of the mean is s / sqrt(N_eff).
 """
 from __future__ import annotations
 
@@ -50,19 +53,30 @@ def mean_and_sem(x: np.ndarray) -> tuple[float, float, float]:
     return float(np.mean(x)), sd * math.sqrt(g / len(x)), g
 
 
-def stationary_part(time: np.ndarray, x: np.ndarray, t_from: float | None = None) -> Stationary:
-    """The stationary part of x(time) from t_from on (default: the whole series)."""
+def _equilibration_start(x: np.ndarray, last: int) -> int:
+    """pymbar's detect_equilibration with its candidates for t0 limited to 0 ... last."""
+    nskip = max(1, (last + 1) // T0_CANDIDATES)
+    best, best_neff = 0, -1.0
+    for t in range(0, last + 1, nskip):
+        g = timeseries.statistical_inefficiency(x[t:], fast=True)
+        neff = (len(x) - t + 1) / g           # as pymbar counts it
+        if neff > best_neff:
+            best, best_neff = t, neff
+    return best
+
+
+def stationary_part(time: np.ndarray, x: np.ndarray, t_from: float | None = None,
+                    min_fraction: float = 0.25) -> Stationary:
+    """The stationary part of x(time) from t_from on (default: the whole series), at least
+    `min_fraction` of the series from t_from on."""
     time = np.asarray(time, float)
     x = np.asarray(x, float)
     keep = time >= (time[0] if t_from is None else t_from)
     time, x = time[keep], x[keep]
     if len(x) < 8:
         return NOT_ENOUGH
-    if np.std(x) == 0.0:
-        t0 = 0
-    else:
-        t0, _, _ = timeseries.detect_equilibration(x, fast=True, nskip=max(1, len(x) // T0_CANDIDATES))
-        t0 = int(t0)
+    last = min(len(x) - 8, int((1.0 - min_fraction) * (len(x) - 1)))
+    t0 = 0 if np.std(x) == 0.0 else _equilibration_start(x, last)
     y = x[t0:]
     mean, sem, g = mean_and_sem(y)
     half = len(y) // 2
@@ -78,7 +92,8 @@ def stationary_part(time: np.ndarray, x: np.ndarray, t_from: float | None = None
 class Criteria:
     """When the stationary part of a run is long enough to be trusted (config: `stationarity`)."""
     min_independent: float = 20.0   # independent samples in it
-    min_fraction: float = 0.25      # of the time since the last regime change
+    min_fraction: float = 0.25      # of the time since the last regime change (also the
+                                    # shortest stationary part stationary_part considers)
     max_drift: float = 3.0          # |drift| allowed between its two halves, in standard errors
 
     @classmethod
