@@ -26,7 +26,7 @@ engine:
   checkpoint_every: 10
 regimes:
   jam_velocity: 0.05
-  order_psi6: 0.7
+  order_psi6: 0.65
   final_window: 0.5
   smooth: 100
   arrest_time: 2
@@ -40,6 +40,6 @@ fits:
   phi_min: 0.55
   phi_max: 0.7
 figures:
-  timeseries: {study_force: 4000, phi: [0.58, 0.61, 0.655]}
-  sections: {phi: 0.655, study_force: 16000, seed: 1, start: ordered}
+  timeseries: {study_force: 16000, phi: [0.58, 0.635, 0.655]}
+  sections: {phi: 0.635, study_force: 16000, seed: 1, start: disordered}
   phi_scan_study_force: 40000

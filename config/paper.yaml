@@ -1,5 +1,5 @@
 # The study's grid: 16 x 16 x 8, runs to t = 8000, 10 seeds, phi over the study's range
-# (0.573-0.619) and beyond it to 0.68, where the regimes fall with h = -1/2 (MODEL.md),
+# (0.573-0.619) and beyond it to 0.68, where the regimes fall with h = -1/2 (docs/model.md),
 # F over two decades including 4e4 and 1e5, and ordered starts in the dense part.
 # About 1100 runs of up to 8e7 steps: a cluster job (workflow/profiles/slurm).
 grid:
@@ -20,7 +20,7 @@ engine:
   checkpoint_every: 50
 regimes:
   jam_velocity: 0.05
-  order_psi6: 0.7
+  order_psi6: 0.65
   final_window: 0.5
   smooth: 20
   arrest_time: 20

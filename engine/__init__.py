@@ -1,4 +1,4 @@
-"""Sheared granular suspension engine (see ../shared/MODEL.md and README.md)."""
+"""Sheared granular suspension engine (the model: docs/model.md; usage: README.md)."""
 import hashlib
 import os
 from pathlib import Path

@@ -1,6 +1,6 @@
 """Box, rough plates and the grains' starting positions (before relaxation).
 
-Plates (MODEL.md): round(a_p lx ly / (pi/4)) glued beads of diameter 1 each,
+Plates (docs/model.md): round(a_p lx ly / (pi/4)) glued beads of diameter 1 each,
 x and y uniform over the plate, bottom beads at z = h + eps, top beads at
 z = lz - h + eps, eps uniform in [-jitter, jitter].
 """

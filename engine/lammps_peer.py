@@ -1,7 +1,7 @@
 """The same system in LAMMPS (`pip install lammps mpich`, GRANULAR package): a peer for
 cross-checks of forces and flow, and the bar for speed. Optional: nothing else imports it.
 
-Mapping (MODEL.md): pair gran/hooke/history k_n k_t gamma_n 0 mu 0; grains type 1 with
+Mapping (docs/model.md): pair gran/hooke/history k_n k_t gamma_n 0 mu 0; grains type 1 with
 fix nve/sphere; bottom beads type 2, frozen (m_eff = m); top beads type 3, mass M / n_top,
 moved as one rigid set by fix aveforce (every bead gets the mean x force plus F / n_top)
 with y and z held; bead-bead pairs excluded; flat frictionless backstops by fix wall/gran.

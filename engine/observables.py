@@ -1,4 +1,4 @@
-"""Observables of one configuration (MODEL.md, 'Observables').
+"""Observables of one configuration (docs/model.md, 'Observables').
 
 - S(k) = |sum_j exp(i k . x_j)|^2 / N at k = (0, 0, k_z): the study's S_k at
   k_z = 2 pi / d, and its peak over a scan of k_z (layering);

@@ -82,8 +82,8 @@ def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_s
     attrs = _param_attrs(p)
     attrs.update({
         "title": "Sheared granular suspension between rough plates at constant force",
-        "model": "Silbert L3 Hookean contacts with shear history (see MODEL.md)",
-        "units": "grain diameter d = 1, grain mass m = 1, time t as in MODEL.md",
+        "model": "Silbert L3 Hookean contacts with shear history (see docs/model.md)",
+        "units": "grain diameter d = 1, grain mass m = 1, time t as in docs/model.md",
         "phi_prime": p.phi_prime,
         "n_grains": p.n_grains,
         "n_beads_per_plate": p.n_beads_per_plate,

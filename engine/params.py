@@ -1,7 +1,7 @@
-"""Run parameters: every number of ../shared/MODEL.md, with defaults and validation.
+"""Run parameters: every number of docs/model.md, with defaults and validation.
 
 Units: grain diameter d = 1, grain mass m = 1, and the time unit in which
-k_n = 2e5 etc. hold (MODEL.md). Every value marked [choice] there is a field.
+k_n = 2e5 etc. hold (docs/model.md). Every value marked [choice] there is a field.
 """
 from __future__ import annotations
 
@@ -68,7 +68,7 @@ class Params:
 
     @property
     def plate_volume(self) -> float:
-        """V_b: the volume of both plates' beads, spheres counted whole (MODEL.md's phi')."""
+        """V_b: the volume of both plates' beads, spheres counted whole (docs/model.md's phi')."""
         return 2 * self.n_beads_per_plate * GRAIN_VOLUME
 
     @property

@@ -40,7 +40,7 @@ def initial_state(p: Params) -> tuple[Model, State, StartInfo]:
     # Stage 1: flat walls keep grain centres above the highest bead centre of each plate
     # until no overlap is deep: a grain pushed from a random start into a hole below the
     # beads would be caged there by the backstop. Stage 2: the true backstops, so that
-    # grains may settle into the plates' holes (MODEL.md), down to overlap_tol.
+    # grains may settle into the plates' holes (docs/model.md), down to overlap_tol.
     z_lo, z_hi = grain_z_range(p)
     relax = lambda lo, hi, tol, n_iter: fire_relax(position, beads, p.lx, p.ly, lo, hi, True, model.radius,
                                                    model.bead_radius, p.skin, tol, n_iter)

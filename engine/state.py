@@ -18,7 +18,7 @@ X_PLATE, V_PLATE, F_GRAINS_ON_PLATE, X_PLATE_AT_BUILD = range(4)
 
 @dataclass
 class Model:
-    """Constants of one run (MODEL.md), in the units of params.py."""
+    """Constants of one run (docs/model.md), in the units of params.py."""
     lx: float
     ly: float
     wall_lo: float          # backstop planes; with walls=False grains are free in z

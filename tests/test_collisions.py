@@ -1,4 +1,4 @@
-"""Two-grain collisions against the analytic spring-dashpot solution (MODEL.md's checks)."""
+"""Two-grain collisions against the analytic spring-dashpot solution (docs/model.md's checks)."""
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -10,7 +10,7 @@ OMEGA = np.sqrt(K_N / M_EFF - GAMMA_N ** 2 / 4)
 
 
 def test_model_md_constants():
-    """The numbers MODEL.md derives from k_n and gamma_n."""
+    """The numbers docs/model.md derives from k_n and gamma_n."""
     t_c = np.pi / OMEGA
     assert OMEGA == pytest.approx(631.96, abs=0.01)
     assert t_c == pytest.approx(4.971e-3, rel=1e-3)

@@ -41,7 +41,7 @@ def test_unpackable_phi_stops_with_a_clear_error():
 
 
 def test_defaults_are_model_md():
-    """Every default is MODEL.md's number (the [choice] values included)."""
+    """Every default is docs/model.md's number (the [choice] values included)."""
     p = Params()
     assert (p.k_n, p.gamma_n, p.k_t, p.mu, p.dt) == (2e5, 50.0, 5.7e4, 0.1, 1e-4)
     assert (p.lx, p.ly, p.lz) == (16.0, 16.0, 8.0)

@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import xarray as xr  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
 
 from .regimes import DISORDERED, JAMMED, ORDERED  # noqa: E402
 
@@ -119,7 +120,9 @@ def fig_sections(run: xr.Dataset, stem: str) -> None:
         _circles(ax, pos[yx, 0], pos[yx, 1], "tab:green")
         ax.set(xlim=(0, lx), ylim=(0, ly), aspect="equal", xlabel=r"$x$ [$d$]", ylabel=r"$y$ [$d$]",
                title=f"YX section at z = {z_layer:.1f}, t = {t:g}")
-    fig.suptitle(rf"$\phi$ = {run.attrs['phi']:g}, F = {run.attrs['force']:g}, seed {run.attrs['seed']}, "
+    study_f = run.attrs.get("study_force", run.attrs["force"] / (lx * ly) * 256.0)
+    fig.suptitle(rf"$\phi$ = {run.attrs['phi']:g}, F = {study_f:g} on the study's 16$\times$16 plate "
+                 f"(F = {run.attrs['force']:g} on this {lx:g} x {ly:g} plate), seed {run.attrs['seed']}, "
                  f"{run.attrs['start']} start", fontsize=10)
     _save(fig, stem)
 
@@ -205,6 +208,7 @@ def fig_collapse(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
     pc = pd.DataFrame(divergence["phi_c"])
     ins.errorbar(pc.study_force, pc.phi_c, yerr=pc.phi_c_err, fmt="s-", ms=3, capsize=2)
     ins.set_xscale("log")
+    ins.xaxis.set_minor_formatter(NullFormatter())      # minor labels of a short log axis collide
     ins.set_xlabel("F (study's plate)", fontsize=7)
     ins.set_ylabel(r"$\phi_c$", fontsize=7)
     ins.tick_params(labelsize=6)
@@ -227,11 +231,15 @@ def fig_eta_sk_phi(cells: pd.DataFrame, study_force: float, stem: str) -> None:
         if len(transient):
             _transient_points(a1, 1 / transient.phi, transient.eta_mean, label=f"transient ({start} start)")
         a2.plot(1 / g.phi, g.S_k_after, ls="none", mfc=fill, **st)
+        peak = dict(st, label=None, alpha=0.45)
+        a2.plot(1 / g.phi, g.S_peak_after, ls="none", mfc="none", **peak)
     a1.set(yscale="log", ylabel=ETA_LABEL, title=f"F = {f:g} (study's plate)")
-    a2.set(xlabel=r"$1/\phi$", ylabel=r"$\langle S_k\rangle$, $k = 2\pi/d$ (stationary part)")
+    a2.set(xlabel=r"$1/\phi$", yscale="log", ylabel=r"$\langle S \rangle$ (stationary part)")
+    a2.text(0.02, 0.04, r"full: $S_k$ at $k = 2\pi/d$ (the study's); faint: peak of the $k_z$ scan (the layers' own spacing)",
+            transform=a2.transAxes, fontsize=6.5, color="0.3")
     a1.legend(loc="best", fontsize=7)
     if not (cells.regime == ORDERED).any():
-        a2.text(0.02, 0.92, "no run of this grid ordered", transform=a2.transAxes, fontsize=8, color="0.3")
+        a2.text(0.02, 0.9, "no run of this grid ordered", transform=a2.transAxes, fontsize=8, color="0.3")
     _save(fig, stem)
 
 

@@ -6,7 +6,7 @@ Rules (thresholds from the config's `regimes` section):
   run) is below `jam_velocity` (d / t). Arrest time: the engine's, or the
   first sample after which |v_shear| stays below `jam_velocity`.
 - ordered flow: not jammed, and the running mean of psi6 (in-layer hexatic
-  order; layering alone is not order, MODEL.md) over `smooth` samples rises
+  order; layering alone is not order, docs/model.md) over `smooth` samples rises
   above `order_psi6` and stays above it to the end. Transition time: the first
   such sample.
 - disordered flow: everything else.

@@ -1,7 +1,7 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
   Configuration of the sweep. Every key is documented here; unknown keys are errors.
-  Units: grain diameter d = 1, grain mass m = 1, time t (MODEL.md).
+  Units: grain diameter d = 1, grain mass m = 1, time t (docs/model.md).
 type: object
 additionalProperties: false
 required: [grid, engine, regimes, fits, figures]
