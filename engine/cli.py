@@ -70,8 +70,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="checkpoint file (default: OUT.checkpoint.npz); an existing one for the same run is resumed")
     run.add_argument("--quiet", action="store_true", help="no progress bar or messages")
     run.add_argument("--record-failure", action="store_true",
-                     help="if the start cannot be packed, write OUT with status='unpackable' and exit 0 "
-                          "(for sweeps: the merge reports the cell)")
+                     help="if the start cannot be packed, write OUT with status='unpackable' and exit 0; if the "
+                          "run leaves the model's range (overlap_limit), exit 0 too (its file says "
+                          "status='overlap_exceeded' in any case): for sweeps, where the merge reports the cell")
     _add_param_options(run)
     run.add_argument("--stress", type=float, default=None,
                      help="shear stress sigma = F / (lx ly) [m / (d t^2)], instead of --force")
@@ -109,7 +110,10 @@ def main(argv=None) -> int:
             return 2
         log = None if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
         try:
-            run(p, args.out, checkpoint=args.checkpoint, quiet=args.quiet, log=log)
+            stop = run(p, args.out, checkpoint=args.checkpoint, quiet=args.quiet, log=log)
+            if stop["status"] != "ok":          # the file says so too, with the data up to then
+                print(f"error: {stop['message']} ({args.out} has status = {stop['status']!r})", file=sys.stderr)
+                return 0 if args.record_failure else 4
         except PackingError as e:
             print(f"error: {e}", file=sys.stderr)
             if args.record_failure:

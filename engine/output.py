@@ -89,6 +89,8 @@ def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_s
         "n_beads_per_plate": p.n_beads_per_plate,
         "shear_stress": p.shear_stress,
         "study_force": p.study_force,
+        "status": stop["status"],
+        "message": stop["message"],
         "stop_reason": stop["stop_reason"],
         "t_arrest": stop["t_arrest"],
         "t_end": state.step * p.dt,

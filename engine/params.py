@@ -45,6 +45,7 @@ class Params:
     plate_jitter: float = field(default=0.25, metadata={"unit": "d", "help": "eps uniform in [-jitter, jitter] per bead"})
     start: str = field(default="disordered", metadata={"unit": "", "help": "initial state: disordered or ordered"})
     overlap_tol: float = field(default=1e-2, metadata={"unit": "d", "help": "largest overlap allowed in the relaxed start"})
+    overlap_limit: float = field(default=0.1, metadata={"unit": "d", "help": "end the run if the largest overlap exceeds this: the model's range (0: never)"})
     relax_max_iter: int = field(default=200000, metadata={"unit": "1", "help": "FIRE iterations allowed to relax the start"})
     skin: float = field(default=0.3, metadata={"unit": "d", "help": "Verlet-list skin"})
     sample_every: float = field(default=0.05, metadata={"unit": "t", "help": "interval between samples of the time series"})
@@ -129,6 +130,7 @@ class Params:
         need(self.profile_bins >= 1, "profile_bins", "must be >= 1")
         need(self.checkpoint_every >= 0.0, "checkpoint_every", "must be >= 0")
         need(self.arrest_time >= 0.0, "arrest_time", "must be >= 0")
+        need(self.overlap_limit >= 0.0, "overlap_limit", "must be >= 0")
         for name in ("arrest_velocity", "arrest_kinetic_energy"):
             need(getattr(self, name) > 0.0, name, "must be > 0")
         need(self.threads >= 1, "threads", "must be >= 1")

@@ -93,10 +93,22 @@ def arrested_since(p: Params, rec: Record, n_grains: int) -> float | None:
     return float(rec.series["time"][first_quiet])
 
 
-def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False, log=None) -> str:
+def overlap_exceeded(p: Params, rec: Record) -> str:
+    """'' if the last sample's largest overlap is within p.overlap_limit; else what happened.
+    Beyond it grains pass through each other: the run has left the model's range."""
+    worst = rec.series["max_overlap"][-1]
+    if p.overlap_limit <= 0 or worst <= p.overlap_limit:
+        return ""
+    return (f"largest overlap {worst:.3g} d at t = {rec.series['time'][-1]:g}, above overlap_limit = "
+            f"{p.overlap_limit:g} d: F = {p.force:g} is too large for k_n = {p.k_n:g} (the study keeps "
+            f"overlaps below 0.01 d); lower F or raise k_n (and lower dt)")
+
+
+def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False, log=None) -> dict:
     """Simulate `p` and write `out` (netCDF). `checkpoint` (default OUT.checkpoint.npz) is
     resumed if it holds this run, at any earlier t_max: a run that ended is continued from its
-    end state, which is kept there for that purpose."""
+    end state, which is kept there for that purpose. Returns how the run ended: status ("ok",
+    or "overlap_exceeded" with the data up to then), message, stop_reason, t_arrest."""
     p.validate()
     numba.set_num_threads(min(p.threads, numba.config.NUMBA_NUM_THREADS))
     checkpoint = checkpoint or out + ".checkpoint.npz"
@@ -121,13 +133,15 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     steps_at_start = state.step
     last_ckpt = state.step
     t_arrest = arrested_since(p, rec, state.n_grains)
-    while state.step < p.n_steps and t_arrest is None:
+    overlap = overlap_exceeded(p, rec)
+    while state.step < p.n_steps and t_arrest is None and not overlap:
         advance(model, state, chunk)
         t = state.step * p.dt
         sample(model, state, rec, t)
         _profile_sample(p, model, state, rec, t, samples_per_window)
         _snapshots(p, state, rec, t)
         t_arrest = arrested_since(p, rec, state.n_grains)
+        overlap = overlap_exceeded(p, rec)
         elapsed = time.perf_counter() - t_wall
         if bar is not None:
             bar.update(chunk * p.dt)
@@ -145,15 +159,18 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     # command writes the output from it; and a longer t_max continues from it
     save_checkpoint(checkpoint, p, model, state, rec, start, wall_time=rec.wall_time)
     discard_previous_checkpoint(checkpoint)
-    stop = {"stop_reason": "arrested" if t_arrest is not None else "t_max",
+    stop = {"status": "overlap_exceeded" if overlap else "ok", "message": overlap,
+            "stop_reason": "overlap_limit" if overlap else "arrested" if t_arrest is not None else "t_max",
             "t_arrest": t_arrest if t_arrest is not None else float("nan")}
     write_run(out, p, model, state, rec, start, steps_per_second=speed, stop=stop)
+    if overlap:
+        say(f"stopped: {overlap}")
     if t_arrest is not None:
         say(f"arrested since t = {t_arrest:g} (|v_shear| < {p.arrest_velocity:g}, kinetic energy per grain "
             f"< {p.arrest_kinetic_energy:g} for {p.arrest_time:g}): stopped at t = {state.step * p.dt:g}")
     say(f"wrote {out}: {steps_done} steps in {elapsed:.1f} s ({speed:.0f} steps/s, "
         f"{speed * p.n_grains:.3g} grain-steps/s), final v_shear = {state.plate[V_PLATE]:.4g}")
-    return out
+    return stop
 
 
 def _snapshots(p: Params, state: State, rec: Record, t: float) -> None:

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from engine.analysis.merge import merge_runs
+from engine.analysis.merge import MixedRunsError, merge_runs
 from engine.analysis.regimes import Thresholds
 from engine.output import write_failure
 from engine.params import Params
@@ -93,3 +93,17 @@ def test_a_run_the_engine_stopped_as_arrested_is_jammed(tmp_path):
                                 Thresholds())
     assert runs.regime[0] == "jammed" and runs.t_transition[0] == 8.0 and table.regime[0] == "jammed"
     assert np.isinf(runs.eta[0]) and np.isnan(table.eta_mean[0])
+
+
+def test_runs_of_different_model_parameters_are_refused_naming_them(tmp_path):
+    cells, paths = [], []
+    for seed, mass in [(1, 300.0), (2, 300.0), (3, 75.0)]:
+        p = tmp_path / f"run{seed}.nc"
+        _fake_run(p, 40.0, attrs={"plate_mass": mass, "k_n": 2e5, "t_max": 10.0 * seed})
+        cells.append(dict(start="disordered", phi="0.600", force="40000", seed=str(seed)))
+        paths.append(str(p))
+    with pytest.raises(MixedRunsError) as e:
+        merge_runs(cells, paths, Thresholds())
+    msg = str(e.value)
+    assert "plate_mass" in msg and str(tmp_path / "run3.nc") in msg and str(tmp_path / "run1.nc") in msg
+    assert "k_n" not in msg and "t_max" not in msg      # equal, or not a model parameter

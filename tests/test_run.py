@@ -162,6 +162,27 @@ def test_a_plate_that_never_moved_is_not_arrested(tmp_path):
     assert ds.attrs["stop_reason"] == "t_max" and ds.attrs["t_end"] == pytest.approx(1.5)
 
 
+def test_a_force_beyond_the_models_range_ends_the_run_and_says_so(tmp_path):
+    """F = 1e8 on a 4 x 4 plate: grains would pass through each other. The run stops at the
+    first sample past overlap_limit, names the overlap, F and k_n, and its file says so; the
+    merge reports the cell and uses none of it."""
+    from engine.analysis.merge import merge_runs
+    from engine.analysis.regimes import Thresholds
+    out = tmp_path / "big.nc"
+    args = ["run", "--out", str(out), *BOX, "--force", "1e8", "--t-max", "0.3"]
+    r = subprocess.run([sys.executable, "-m", "engine", *args], capture_output=True, text=True)
+    assert r.returncode == 4
+    assert "largest overlap" in r.stderr and "F = 1e+08" in r.stderr and "k_n = 200000" in r.stderr
+    ds = xr.load_dataset(out)
+    assert ds.attrs["status"] == "overlap_exceeded" and ds.attrs["stop_reason"] == "overlap_limit"
+    assert ds.attrs["t_end"] < 0.3 and float(ds.max_overlap[-1]) > 0.1 >= float(ds.max_overlap[-2])
+    assert main([*args, "--record-failure"]) == 0                # in a sweep: the file tells
+    _, runs, table = merge_runs([dict(start="disordered", phi="0.500", force="100000000", seed="1")], [str(out)],
+                                Thresholds())
+    assert runs.status[0] == "overlap_exceeded" and "largest overlap" in table.problems[0]
+    assert table.regime[0] == "failed" and np.isnan(table.eta_mean[0])
+
+
 BAD = [
     (["--phi", "0.8"], "phi"),
     (["--phi", "0"], "phi"),

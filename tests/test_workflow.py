@@ -1,7 +1,10 @@
 """The Snakemake workflow: lint, dry runs of the shipped configs, a bad config, and one real
 end-to-end run of a tiny config that must produce every table, figure and the report."""
 import json
+import os
 import re
+import signal
+import time
 import shutil
 import subprocess
 import sys
@@ -20,7 +23,7 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 @pytest.fixture
 def workdir(tmp_path):
     """A copy of the workflow (not of results/), so tests never touch the user's results."""
-    for item in ["Snakefile", "workflow", "config"]:
+    for item in ["Snakefile", "workflow", "config", "profiles"]:
         src = ROOT / item
         (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
     shutil.copy(ROOT / "tests" / "config" / "tiny.yaml", tmp_path / "config" / "tiny.yaml")
@@ -141,3 +144,44 @@ def test_slurm_profile_plans_grouped_jobs(workdir):
     assert r.returncode == 0, r.stderr[-3000:]
     assert _planned(r.stdout)["simulate"] == 1100
     assert "Group job simulate" in r.stdout + r.stderr
+
+
+def _short_tiny(workdir, name):
+    """tiny.yaml with one seed and runs long enough (a few seconds each) to be killed midway."""
+    cfg = yaml.safe_load((workdir / "config" / "tiny.yaml").read_text())
+    cfg["grid"]["seeds"] = [1]
+    cfg["engine"]["t_max"] = 4.0
+    cfg["engine"]["checkpoint_every"] = 0.5
+    (workdir / "config" / name).write_text(yaml.safe_dump(cfg))
+    return f"config/{name}"
+
+
+def test_a_sweep_killed_with_sigkill_goes_on_with_the_same_command(workdir, tmp_path_factory):
+    """SIGKILL to Snakemake and its jobs mid-run leaves incomplete outputs (and, with a lock,
+    a stale one); the default workflow profile (rerun-incomplete, no lock) lets the same
+    command finish, the cut-off runs resuming from their checkpoints, with tables equal to
+    an uninterrupted sweep's."""
+    ref_dir = tmp_path_factory.mktemp("uninterrupted")
+    for item in ["Snakefile", "workflow", "config", "profiles"]:
+        src = workdir / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, ref_dir / item)
+    cmd = [*SNAKEMAKE, "--cores", "2", "--configfile", _short_tiny(workdir, "killed.yaml")]
+    proc = subprocess.Popen(cmd, cwd=workdir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    checkpoints = workdir / "results" / "checkpoints"
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None and not list(checkpoints.glob("*/*.npz")):
+        time.sleep(0.2)
+    assert proc.poll() is None, "the sweep ended before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)          # Snakemake and the runs it started
+    proc.wait()
+    assert not (workdir / "results" / "tables" / "viscosity.csv").exists()
+    again = _smk(workdir, "--cores", "2", "--configfile", "config/killed.yaml", timeout=900)
+    assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-3000:]
+    logs = [p.read_text() for p in (workdir / "results" / "logs" / "simulate").glob("*/*.log")]
+    assert any("resuming" in text for text in logs)
+    ref = _smk(ref_dir, "--cores", "2", "--configfile", _short_tiny(ref_dir, "killed.yaml"), timeout=900)
+    assert ref.returncode == 0, ref.stderr[-3000:]
+    killed = pd.read_csv(workdir / "results" / "tables" / "viscosity.csv")
+    whole = pd.read_csv(ref_dir / "results" / "tables" / "viscosity.csv")
+    pd.testing.assert_frame_equal(killed, whole)

@@ -26,6 +26,14 @@ from .regimes import JAMMED, ORDERED, REGIMES, Thresholds, cell_regime, classify
 from .stationarity import Criteria, stationary_part
 
 SERIES_KEPT = ("v_shear", "psi6", "S_k", "S_peak")
+# parameters of the model that every run of one table must share (the others, such as t_max,
+# sampling, threads or the arrest settings, say how a run was done, not what it simulated)
+MODEL_PARAMETERS = ("lx", "ly", "lz", "dt", "k_n", "gamma_n", "k_t", "mu", "plate_mass", "plate_area_fraction",
+                    "plate_height", "plate_jitter", "overlap_tol")
+
+
+class MixedRunsError(ValueError):
+    """Runs of different model parameters were given to one merge; the message names them."""
 REGIME_CODES = {name: code for code, name in enumerate(REGIMES)}
 FAILED_CODE = -1
 
@@ -60,15 +68,41 @@ class RunSummary:
     contact_number: float = math.nan
 
 
-def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Criteria(),
-                  plate_area: float = STUDY_PLATE_AREA) -> tuple[RunSummary, xr.Dataset | None]:
-    base = dict(path=path, start=cell["start"], phi=float(cell["phi"]), force=float(cell["force"]), seed=int(cell["seed"]))
+def _load(path: str) -> tuple[xr.Dataset | None, str]:
+    """(dataset, '') or (None, why not)."""
     if not os.path.exists(path):
-        return RunSummary(status="missing", message="no such file", **base), None
+        return None, "missing: no such file"
     try:
-        ds = xr.load_dataset(path)
+        return xr.load_dataset(path), ""
     except Exception as e:  # a truncated or foreign file
-        return RunSummary(status="unreadable", message=f"{type(e).__name__}: {e}", **base), None
+        return None, f"unreadable: {type(e).__name__}: {e}"
+
+
+def check_same_model(datasets: dict[str, xr.Dataset]) -> None:
+    """Raise MixedRunsError if the runs (path: dataset) differ in a model parameter."""
+    problems = []
+    for name in MODEL_PARAMETERS:
+        by_value: dict = {}
+        for path, ds in datasets.items():
+            if name in ds.attrs:
+                by_value.setdefault(ds.attrs[name].item() if hasattr(ds.attrs[name], "item") else ds.attrs[name],
+                                    []).append(path)
+        if len(by_value) > 1:
+            problems.append(f"{name}: " + "; ".join(f"{value!r} in {', '.join(paths)}" for value, paths in by_value.items()))
+    if problems:
+        raise MixedRunsError("runs of different model parameters cannot share one table:\n  " + "\n  ".join(problems))
+
+
+def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Criteria(),
+                  plate_area: float = STUDY_PLATE_AREA, ds: xr.Dataset | None = None,
+                  load_error: str = "") -> tuple[RunSummary, xr.Dataset | None]:
+    """One run's summary (from `ds` if it is already loaded)."""
+    base = dict(path=path, start=cell["start"], phi=float(cell["phi"]), force=float(cell["force"]), seed=int(cell["seed"]))
+    if ds is None:
+        ds, load_error = _load(path)
+    if ds is None:
+        status, message = load_error.split(": ", 1)
+        return RunSummary(status=status, message=message, **base), None
     if ds.attrs.get("status", "ok") != "ok":
         return RunSummary(status=str(ds.attrs["status"]), message=str(ds.attrs.get("message", "")), **base), None
     if "v_shear" not in ds or ds.sizes.get("time", 0) < 2:
@@ -109,10 +143,13 @@ def merge_runs(cells: list[dict], paths: list[str], th: Thresholds, criteria: Cr
                plate_area: float = STUDY_PLATE_AREA) -> tuple[xr.Dataset, pd.DataFrame, pd.DataFrame]:
     """(runs dataset over start, phi, force, seed[, time]; per-run table; per-cell table).
     `plate_area` = lx ly of the runs' box: the tables give each force also as the shear
-    stress and as the study's force (on its 16 x 16 plate) at that stress."""
+    stress and as the study's force (on its 16 x 16 plate) at that stress. Runs of different
+    model parameters are refused (MixedRunsError) before anything is summarised."""
+    loaded = [_load(path) for path in paths]
+    check_same_model({path: ds for path, (ds, _) in zip(paths, loaded) if ds is not None})
     summaries, series = [], []
-    for cell, path in zip(cells, paths):
-        s, ts = summarise_run(path, cell, th, criteria, plate_area)
+    for cell, path, (ds, why) in zip(cells, paths, loaded):
+        s, ts = summarise_run(path, cell, th, criteria, plate_area, ds=ds, load_error=why)
         summaries.append(s)
         if ts is not None:
             series.append(ts.expand_dims(start=[s.start], phi=[s.phi], force=[s.force], seed=[s.seed]))

@@ -76,7 +76,8 @@ properties:
       plate_area_fraction: {type: number, minimum: 0, maximum: 1.5}
       plate_height: {type: number, minimum: -2, maximum: 2, description: "h [d]"}
       plate_jitter: {type: number, minimum: 0, maximum: 0.5}
-      overlap_tol: {type: number, exclusiveMinimum: 0}
+      overlap_tol: {type: number, exclusiveMinimum: 0, description: "largest overlap allowed in the relaxed start [d]"}
+      overlap_limit: {type: number, minimum: 0, description: "a run whose largest overlap exceeds this ends with status overlap_exceeded, reported by the merge and left out of tables' numbers [d] (default 0.1; 0: never)"}
       relax_max_iter: {type: integer, minimum: 0}
       skin: {type: number, exclusiveMinimum: 0}
       sample_every: {type: number, exclusiveMinimum: 0, description: "sampling interval [t]"}
