@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import sys
 
 from .params import STUDY_PLATE_AREA, ParameterError, Params
@@ -79,6 +80,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--study-force", type=float, default=None,
                      help="the force on the study's 16 x 16 plate at the wanted stress [m d / t^2], instead of "
                           "--force: F = study_force lx ly / 256")
+    export = sub.add_parser("export", help="write a run's snapshots for a viewer (OVITO, ASE)",
+                            formatter_class=_DefaultsFormatter)
+    export.add_argument("run_file", metavar="RUN.nc", help="a run file of `python -m engine run`")
+    export.add_argument("--format", choices=["extxyz"], default="extxyz",
+                        help="extended XYZ: one frame per snapshot, grains and plate beads as two species")
+    export.add_argument("--out", default=None, help="output file (default: RUN.xyz beside the run file)")
     sub.add_parser("compile", help="compile the engine into the Numba cache with a tiny run (about 30 s the first "
                                    "time, 1 s when the cache is warm)")
     return parser
@@ -86,7 +93,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def compile_engine() -> None:
     """A tiny run through every kernel a sweep job uses (compiled once, for any thread count)."""
-    import os
     import tempfile
 
     from .simulation import run
@@ -96,11 +102,31 @@ def compile_engine() -> None:
         run(p, os.path.join(tmp, "compile.nc"), quiet=True)
 
 
+def export_run(run_file: str, out: str | None) -> int:
+    import xarray as xr
+
+    from .export import write_extxyz
+    try:
+        run = xr.load_dataset(run_file)
+    except (OSError, ValueError) as e:
+        print(f"error: cannot read {run_file}: {e}", file=sys.stderr)
+        return 2
+    if "snapshot_position" not in run:
+        print(f"error: {run_file} has no snapshots (status = {run.attrs.get('status', '?')!r})", file=sys.stderr)
+        return 2
+    out = out or os.path.splitext(run_file)[0] + ".xyz"
+    n = write_extxyz(run, out)
+    print(f"wrote {out}: {n} frames", file=sys.stderr)
+    return 0
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if args.command == "compile":
         compile_engine()
         return 0
+    if args.command == "export":
+        return export_run(args.run_file, args.out)
     if args.command == "run":
         from .simulation import run
         try:

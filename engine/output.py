@@ -231,8 +231,8 @@ def _why_not_resumable(saved: dict, p: Params, state: State, rec) -> str | None:
     if state.step > p.n_steps:
         return f"is at t = {state.step * p.dt:g}, beyond t_max = {p.t_max:g}"
     t_now = state.step * p.dt
-    due = [float(t) for t in p.snapshot_times if t <= t_now + 0.5 * p.dt]   # as simulation._snapshots
-    if sorted(due) != sorted(float(t) for t in rec.snapshot_time):
+    due = [t for t in p.snapshot_schedule() if t <= t_now + 0.5 * p.dt]   # as simulation._snapshots
+    if due != [float(t) for t in rec.snapshot_time]:
         return (f"took snapshots at t = {list(map(float, rec.snapshot_time))}, where this run takes them at "
                 f"{due} up to t = {t_now:g}")
     return None

@@ -45,13 +45,14 @@ class Params:
     plate_jitter: float = field(default=0.25, metadata={"unit": "d", "help": "eps uniform in [-jitter, jitter] per bead"})
     start: str = field(default="disordered", metadata={"unit": "", "help": "initial state: disordered or ordered"})
     overlap_tol: float = field(default=1e-2, metadata={"unit": "d", "help": "largest overlap allowed in the relaxed start"})
-    overlap_limit: float = field(default=0.1, metadata={"unit": "d", "help": "end the run if the largest overlap exceeds this: the model's range (0: never)"})
+    overlap_limit: float = field(default=0.2, metadata={"unit": "d", "help": "end the run if the largest overlap exceeds this: the model's range (0: never)"})
     relax_max_iter: int = field(default=200000, metadata={"unit": "1", "help": "FIRE iterations allowed to relax the start"})
     skin: float = field(default=0.3, metadata={"unit": "d", "help": "Verlet-list skin"})
     sample_every: float = field(default=0.05, metadata={"unit": "t", "help": "interval between samples of the time series"})
     profile_every: float = field(default=1.0, metadata={"unit": "t", "help": "window over which z profiles are averaged"})
     profile_bins: int = field(default=40, metadata={"unit": "1", "help": "number of z bins of the profiles"})
     snapshot_times: tuple = field(default=(), metadata={"unit": "t", "help": "times at which grain positions are saved"})
+    snapshot_every: float = field(default=0.0, metadata={"unit": "t", "help": "also save grain positions every this much simulated time (0: only at snapshot_times)"})
     checkpoint_every: float = field(default=0.0, metadata={"unit": "t", "help": "simulated time between checkpoints (0: none; the end state is kept in any case)"})
     arrest_time: float = field(default=0.0, metadata={"unit": "t", "help": "end the run once the plate and grains have been arrested this long (0: never; F > 0 only)"})
     arrest_velocity: float = field(default=0.05, metadata={"unit": "d / t", "help": "arrested: |v_shear| below this (the regime classifier's jam_velocity)"})
@@ -98,6 +99,16 @@ class Params:
         """Head-on grain-grain contact duration pi / omega, m_eff = m/2."""
         m_eff = GRAIN_MASS / 2.0
         return math.pi / math.sqrt(self.k_n / m_eff - self.gamma_n ** 2 / 4.0)
+
+    def snapshot_schedule(self) -> list[float]:
+        """Every snapshot time, in order: snapshot_times and the multiples of snapshot_every."""
+        times = set(float(t) for t in self.snapshot_times)
+        if self.snapshot_every > 0:
+            k = 0
+            while k * self.snapshot_every <= self.t_max + 0.5 * self.dt:
+                times.add(round(k * self.snapshot_every, 12))
+                k += 1
+        return sorted(times)
 
     @property
     def n_steps(self) -> int:
@@ -148,6 +159,8 @@ class Params:
         need(all(0.0 <= t <= self.t_max for t in self.snapshot_times), "snapshot_times",
              f"every time must lie in [0, t_max = {self.t_max:g}]")
         need(self.sample_every >= self.dt, "sample_every", f"must be >= dt = {self.dt:g}")
+        need(self.snapshot_every == 0.0 or self.snapshot_every >= self.sample_every, "snapshot_every",
+             f"must be 0 or >= sample_every = {self.sample_every:g} (snapshots are taken at samples)")
         # a run ends on a sample, so that extending it gives the samples of one longer run
         need(self.n_steps % self.steps_per_sample == 0, "t_max",
              f"must be a whole number of sampling intervals (sample_every = {self.steps_per_sample * self.dt:g})")

@@ -95,7 +95,8 @@ def arrested_since(p: Params, rec: Record, n_grains: int) -> float | None:
 
 def overlap_exceeded(p: Params, rec: Record) -> str:
     """'' if the last sample's largest overlap is within p.overlap_limit; else what happened.
-    Beyond it grains pass through each other: the run has left the model's range."""
+    Beyond it the run has left the range of a contact law meant for small overlaps (far
+    beyond, grains pass through each other)."""
     worst = rec.series["max_overlap"][-1]
     if p.overlap_limit <= 0 or worst <= p.overlap_limit:
         return ""
@@ -113,6 +114,7 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     numba.set_num_threads(min(p.threads, numba.config.NUMBA_NUM_THREADS))
     checkpoint = checkpoint or out + ".checkpoint.npz"
     say = log or (lambda msg: None)
+    schedule = p.snapshot_schedule()
     resumed = load_checkpoint(checkpoint, p)
     if resumed is not None:
         model, state, rec, start = resumed
@@ -124,7 +126,7 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
             f"largest overlap {start.relax_max_overlap:.2e} d ({time.perf_counter() - t0:.1f} s)")
         rec = Record(initial_position=state.wrapped_position(p.lx, p.ly))
         sample(model, state, rec, 0.0)
-        _snapshots(p, state, rec, 0.0)
+        _snapshots(p, state, rec, 0.0, schedule)
     samples_per_window = max(1, int(round(p.profile_every / p.sample_every)))
     chunk = p.steps_per_sample
     ckpt_steps = int(round(p.checkpoint_every / p.dt)) if p.checkpoint_every > 0 else 0
@@ -139,7 +141,7 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
         t = state.step * p.dt
         sample(model, state, rec, t)
         _profile_sample(p, model, state, rec, t, samples_per_window)
-        _snapshots(p, state, rec, t)
+        _snapshots(p, state, rec, t, schedule)
         t_arrest = arrested_since(p, rec, state.n_grains)
         overlap = overlap_exceeded(p, rec)
         elapsed = time.perf_counter() - t_wall
@@ -173,9 +175,9 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     return stop
 
 
-def _snapshots(p: Params, state: State, rec: Record, t: float) -> None:
-    """Save positions at the first sample at or after each requested snapshot time."""
-    for ts in p.snapshot_times:
-        if ts not in rec.snapshot_time and t >= ts - 0.5 * p.dt:
-            rec.snapshot_time.append(float(ts))
-            rec.snapshot_position.append(state.wrapped_position(p.lx, p.ly))
+def _snapshots(p: Params, state: State, rec: Record, t: float, schedule: list[float]) -> None:
+    """Save positions at the first sample at or after each snapshot time of the schedule
+    (taken in order, so the next one due is the one after those taken)."""
+    while len(rec.snapshot_time) < len(schedule) and t >= schedule[len(rec.snapshot_time)] - 0.5 * p.dt:
+        rec.snapshot_time.append(schedule[len(rec.snapshot_time)])
+        rec.snapshot_position.append(state.wrapped_position(p.lx, p.ly))

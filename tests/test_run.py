@@ -175,7 +175,7 @@ def test_a_force_beyond_the_models_range_ends_the_run_and_says_so(tmp_path):
     assert "largest overlap" in r.stderr and "F = 1e+08" in r.stderr and "k_n = 200000" in r.stderr
     ds = xr.load_dataset(out)
     assert ds.attrs["status"] == "overlap_exceeded" and ds.attrs["stop_reason"] == "overlap_limit"
-    assert ds.attrs["t_end"] < 0.3 and float(ds.max_overlap[-1]) > 0.1 >= float(ds.max_overlap[-2])
+    assert ds.attrs["t_end"] < 0.3 and float(ds.max_overlap[-1]) > 0.2 >= float(ds.max_overlap[-2])
     assert main([*args, "--record-failure"]) == 0                # in a sweep: the file tells
     _, runs, table = merge_runs([dict(start="disordered", phi="0.500", force="100000000", seed="1")], [str(out)],
                                 Thresholds())

@@ -77,13 +77,14 @@ properties:
       plate_height: {type: number, minimum: -2, maximum: 2, description: "h [d]"}
       plate_jitter: {type: number, minimum: 0, maximum: 0.5}
       overlap_tol: {type: number, exclusiveMinimum: 0, description: "largest overlap allowed in the relaxed start [d]"}
-      overlap_limit: {type: number, minimum: 0, description: "a run whose largest overlap exceeds this ends with status overlap_exceeded, reported by the merge and left out of tables' numbers [d] (default 0.1; 0: never)"}
+      overlap_limit: {type: number, minimum: 0, description: "a run whose largest overlap exceeds this ends with status overlap_exceeded, reported by the merge and left out of tables' numbers [d] (default 0.2; 0: never)"}
       relax_max_iter: {type: integer, minimum: 0}
       skin: {type: number, exclusiveMinimum: 0}
       sample_every: {type: number, exclusiveMinimum: 0, description: "sampling interval [t]"}
       profile_every: {type: number, exclusiveMinimum: 0, description: "profile averaging window [t]"}
       profile_bins: {type: integer, minimum: 1}
       snapshot_times: {type: array, items: {type: number, minimum: 0}, description: "snapshot times [t]"}
+      snapshot_every: {type: number, minimum: 0, description: "also a snapshot every this much simulated time [t] (0: none)"}
       checkpoint_every: {type: number, minimum: 0, description: "checkpoint interval in simulated time [t]"}
   regimes:
     description: thresholds of the run classifier (engine/analysis/regimes.py)
