@@ -1,4 +1,8 @@
 """Small systems built directly from Model and State, without plates or walls unless asked."""
+import shutil
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -45,3 +49,23 @@ def step_until_separated():
                 return touching, state
         raise AssertionError("collision did not end")
     return run
+
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+WORKFLOW_FILES = ["Snakefile", "workflow", "config", "profiles"]
+
+
+def copy_workflow(dest: Path) -> Path:
+    """A copy of the workflow (not of results/) and of tests/config/tiny.yaml, in dest."""
+    for item in WORKFLOW_FILES:
+        src = ROOT / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, dest / item)
+    shutil.copy(ROOT / "tests" / "config" / "tiny.yaml", dest / "config" / "tiny.yaml")
+    return dest
+
+
+@pytest.fixture
+def workdir(tmp_path):
+    """A copy of the workflow, so tests never touch the user's results."""
+    return copy_workflow(tmp_path)

@@ -5,7 +5,6 @@ import os
 import re
 import signal
 import time
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -16,18 +15,7 @@ import pytest
 import xarray as xr
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = [sys.executable, "-m", "snakemake"]
-
-
-@pytest.fixture
-def workdir(tmp_path):
-    """A copy of the workflow (not of results/), so tests never touch the user's results."""
-    for item in ["Snakefile", "workflow", "config", "profiles"]:
-        src = ROOT / item
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
-    shutil.copy(ROOT / "tests" / "config" / "tiny.yaml", tmp_path / "config" / "tiny.yaml")
-    return tmp_path
+from conftest import ROOT, SNAKEMAKE, copy_workflow
 
 
 def _smk(workdir, *args, timeout=600):
@@ -137,13 +125,22 @@ def test_end_to_end_tiny_config(workdir):
         np.testing.assert_array_equal(extended[var].values, direct[var].values, err_msg=var)
 
 
-def test_slurm_profile_plans_grouped_jobs(workdir):
-    """The cluster profile parses and groups the study's runs (dry run; no cluster needed)."""
+def test_slurm_profile_plans_one_allocation_per_run(workdir):
+    """The cluster profile parses and plans the study's runs one job each, one core and
+    1 GB each, with a time limit from the run's own size (dry run; no cluster needed)."""
     pytest.importorskip("snakemake_executor_plugin_slurm", reason="pip install snakemake-executor-plugin-slurm")
-    r = _smk(workdir, "-n", "--profile", "workflow/profiles/slurm", "--configfile", "config/paper.yaml")
+    env = {**os.environ, "GRANULAR_SLURM_PARTITION": "compute", "GRANULAR_SLURM_ACCOUNT": "myproject"}
+    r = subprocess.run([*SNAKEMAKE, "-n", "--profile", "workflow/profiles/slurm", "--configfile", "config/paper.yaml"],
+                       cwd=workdir, capture_output=True, text=True, timeout=600, env=env)
     assert r.returncode == 0, r.stderr[-3000:]
     assert _planned(r.stdout)["simulate"] == 1100
-    assert "Group job simulate" in r.stdout + r.stderr
+    out = r.stdout + r.stderr
+    assert "Group job" not in out
+    # phi = 0.68 in the study's box: 2660 grains x 8e7 steps at 4e6 grain-steps/s, plus 5 min
+    lines = out.splitlines()
+    at = lines.index("    wildcards: start=disordered, phi=0.680, force=100000, seed=1")
+    assert "mem_mb=1000" in lines[at + 1] and "runtime=891," in lines[at + 1]
+    assert "slurm_partition=compute" in lines[at + 1] and "slurm_account=myproject" in lines[at + 1]
 
 
 def _short_tiny(workdir, name):
@@ -161,10 +158,7 @@ def test_a_sweep_killed_with_sigkill_goes_on_with_the_same_command(workdir, tmp_
     a stale one); the default workflow profile (rerun-incomplete, no lock) lets the same
     command finish, the cut-off runs resuming from their checkpoints, with tables equal to
     an uninterrupted sweep's."""
-    ref_dir = tmp_path_factory.mktemp("uninterrupted")
-    for item in ["Snakefile", "workflow", "config", "profiles"]:
-        src = workdir / item
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, ref_dir / item)
+    ref_dir = copy_workflow(tmp_path_factory.mktemp("uninterrupted"))
     cmd = [*SNAKEMAKE, "--cores", "2", "--configfile", _short_tiny(workdir, "killed.yaml")]
     proc = subprocess.Popen(cmd, cwd=workdir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)

@@ -1,5 +1,6 @@
 # Grid expansion and file naming: a run file's name is its cell.
 import itertools
+import os
 
 
 wildcard_constraints:
@@ -71,13 +72,20 @@ def engine_options(wildcards):
     return " ".join(opts)
 
 
+# grain-steps per second assumed for a cluster's time limit: a third of the 1.2-1.4e7 one
+# thread gives in the study's box here (bench/README.md); a run that overruns is resubmitted
+# and resumes from its checkpoint
+CLUSTER_GRAIN_STEPS_PER_SECOND = 4e6
+
+
 def run_minutes(wildcards):
-    """Runtime request for the cluster: steps x grains at a conservative 2e6 grain-steps/s, plus 5 min."""
+    """Time limit of one run on a cluster [min]: its steps x grains at CLUSTER_GRAIN_STEPS_PER_SECOND,
+    plus 5 min for the start and the output."""
     e = config["engine"]
     lx, ly, lz = e.get("lx", 16.0), e.get("ly", 16.0), e.get("lz", 8.0)
     n = float(wildcards.phi) * lx * ly * lz / 0.5236
     steps = e.get("t_max", 10.0) / e.get("dt", 1e-4)
-    return int(5 + steps * n / 2e6 / 60)
+    return int(5 + steps * n / CLUSTER_GRAIN_STEPS_PER_SECOND / 60)
 
 
 # ----- figures

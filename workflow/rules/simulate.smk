@@ -15,9 +15,9 @@ rule simulate:
     threads: 1
     resources:
         runtime=run_minutes,
-        mem_mb=2000,
-    group:
-        "simulate"
+        mem_mb=1000,
+        slurm_partition=os.environ.get("GRANULAR_SLURM_PARTITION", ""),
+        slurm_account=os.environ.get("GRANULAR_SLURM_ACCOUNT", ""),
     shell:
         "python -m engine run --phi {wildcards.phi} --force {wildcards.force} --seed {wildcards.seed}"
         " --start {wildcards.start} {params.engine} --threads {threads}"
