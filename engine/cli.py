@@ -120,6 +120,12 @@ def export_run(run_file: str, out: str | None) -> int:
     return 0
 
 
+def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings as one line a user reads (a set-aside checkpoint, say), without the source
+    line (installed by `python -m engine` only, so that callers keep Python's handling)."""
+    print(f"warning: {message}", file=sys.stderr)
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if args.command == "compile":
