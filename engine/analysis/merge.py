@@ -98,7 +98,7 @@ def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Cr
                   load_error: str = "") -> tuple[RunSummary, xr.Dataset | None]:
     """One run's summary (from `ds` if it is already loaded)."""
     base = dict(path=path, start=cell["start"], phi=float(cell["phi"]), force=float(cell["force"]), seed=int(cell["seed"]))
-    if ds is None:
+    if ds is None and not load_error:
         ds, load_error = _load(path)
     if ds is None:
         status, message = load_error.split(": ", 1)
@@ -118,10 +118,10 @@ def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Cr
         # the stationary part is sought after the last regime change: ordering, or the start
         t_from = c.t_transition if c.regime == ORDERED else t[1]
         st = stationary_part(t, v, t_from, criteria.min_fraction)
-        s.transient_reason = criteria.why_transient(st, span=float(t[-1] - t_from))
-        s.stationary = not s.transient_reason and st.mean > 0
+        why = criteria.why_transient(st, span=float(t[-1] - t_from))
         if st.n_samples and st.mean <= 0:
-            s.transient_reason = s.transient_reason or "mean v_shear <= 0"
+            why = why or "mean v_shear <= 0"
+        s.transient_reason, s.stationary = why, not why
         s.window_start, s.n_independent, s.inefficiency, s.drift = st.t_start, st.n_independent, st.inefficiency, st.drift
         s.v_shear_mean, s.v_shear_sem = st.mean, st.sem
         if st.mean > 0:
