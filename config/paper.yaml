@@ -10,6 +10,7 @@ grid:
     phi: [0.614, 0.619, 0.63, 0.64, 0.65, 0.66, 0.67, 0.68]
     study_force: [1000, 4000, 10000, 40000, 100000]
 engine:
+  reading: default      # the plates (docs/model.md); which reading reproduces the study is being measured
   lx: 16
   ly: 16
   lz: 8

@@ -13,6 +13,7 @@ import os
 import sys
 
 from .params import STUDY_PLATE_AREA, ParameterError, Params
+from .readings import READINGS
 from .start import PackingError
 
 
@@ -32,6 +33,8 @@ def _add_param_options(parser: argparse.ArgumentParser) -> None:
             g.add_argument(_option(f.name), type=float, nargs="*", default=(), metavar="T", help=help_txt)
         elif f.name == "start":
             g.add_argument(_option(f.name), choices=["disordered", "ordered"], default=f.default, help=help_txt)
+        elif f.name == "reading":
+            g.add_argument(_option(f.name), choices=list(READINGS), default=f.default, help=help_txt)
         else:
             g.add_argument(_option(f.name), type=type(f.default), default=f.default, help=help_txt)
 
@@ -75,6 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
                           "run leaves the model's range (overlap_limit), exit 0 too (its file says "
                           "status='overlap_exceeded' in any case): for sweeps, where the merge reports the cell")
     _add_param_options(run)
+    parser.run_parser = run
     run.add_argument("--stress", type=float, default=None,
                      help="shear stress sigma = F / (lx ly) [m / (d t^2)], instead of --force")
     run.add_argument("--study-force", type=float, default=None,
@@ -126,8 +130,18 @@ def show_warning(message, category, filename, lineno, file=None, line=None) -> N
     print(f"warning: {message}", file=sys.stderr)
 
 
+def parse_args(argv=None) -> argparse.Namespace:
+    """The options; with `--reading NAME`, the plate options not given default to that reading's."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "reading", "default") != "default":
+        parser.run_parser.set_defaults(**READINGS[args.reading])
+        args = parser.parse_args(argv)
+    return args
+
+
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    args = parse_args(argv)
     if args.command == "compile":
         compile_engine()
         return 0

@@ -9,6 +9,8 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+from .readings import READINGS
+
 GRAIN_RADIUS = 0.5      # d = 1
 GRAIN_MASS = 1.0        # m = 1
 GRAIN_INERTIA = 0.4 * GRAIN_MASS * GRAIN_RADIUS ** 2   # (2/5) m R^2 = 0.1
@@ -43,6 +45,7 @@ class Params:
     plate_area_fraction: float = field(default=0.6, metadata={"unit": "1", "help": "projected area fraction a_p of plate beads [choice]"})
     plate_height: float = field(default=-0.5, metadata={"unit": "d", "help": "h: bottom beads at z = h + eps, top at lz - h + eps [choice]"})
     plate_jitter: float = field(default=0.25, metadata={"unit": "d", "help": "eps uniform in [-jitter, jitter] per bead"})
+    reading: str = field(default="default", metadata={"unit": "", "help": "the named reading of the plates (engine/readings.py) the plate values start from; values given beside it win"})
     start: str = field(default="disordered", metadata={"unit": "", "help": "initial state: disordered or ordered"})
     overlap_tol: float = field(default=1e-2, metadata={"unit": "d", "help": "largest overlap allowed in the relaxed start"})
     overlap_limit: float = field(default=0.2, metadata={"unit": "d", "help": "end the run if the largest overlap exceeds this: the model's range (0: never)"})
@@ -133,7 +136,8 @@ class Params:
             need(getattr(self, name) > 0.0, name, "must be > 0")
         need(self.gamma_n >= 0.0, "gamma_n", "must be >= 0")
         need(self.mu >= 0.0, "mu", "must be >= 0")
-        need(0.0 <= self.plate_area_fraction <= 1.5, "plate_area_fraction", "must lie in [0, 1.5]")
+        need(0.0 <= self.plate_area_fraction <= 4.0, "plate_area_fraction", "must lie in [0, 4]")
+        need(self.reading in READINGS, "reading", f"must be one of {', '.join(READINGS)}")
         need(0.0 <= self.plate_jitter <= 0.5, "plate_jitter", "must lie in [0, 0.5]")
         need(-2.0 <= self.plate_height <= 2.0, "plate_height", "must lie in [-2, 2]")
         need(self.start in ("disordered", "ordered"), "start", "must be 'disordered' or 'ordered'")
@@ -179,6 +183,13 @@ class Params:
     @classmethod
     def field_names(cls) -> list[str]:
         return [f.name for f in dataclasses.fields(cls)]
+
+    @classmethod
+    def from_reading(cls, reading: str, **values) -> "Params":
+        """A run whose plate values start from the named reading; `values` win over it."""
+        if reading not in READINGS:
+            raise ParameterError(f"reading = {reading!r} is unknown: must be one of {', '.join(READINGS)}")
+        return cls(**{**READINGS[reading], "reading": reading, **values})
 
     @classmethod
     def from_dict(cls, d: dict) -> "Params":

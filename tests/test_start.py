@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from engine.observables import contact_stats, mean_psi6
-from engine.params import Params
+from engine.params import ParameterError, Params
 from engine.start import PackingError, initial_state
 
 SMALL = dict(lx=6.0, ly=6.0, lz=6.0)
@@ -53,3 +53,22 @@ def test_defaults_are_model_md():
     assert p.phi_prime == pytest.approx(p.n_grains * np.pi / 6 / (16 * 16 * 8 - p.plate_volume))
     assert p.collision_time == pytest.approx(4.971e-3, rel=1e-3)
     assert p.shear_stress == p.force / 256
+
+
+def test_a_named_reading_sets_the_plates_and_given_values_win(tmp_path):
+    from engine.cli import main, parse_args
+    from engine.readings import READINGS
+    dense = Params.from_reading("dense").validate()
+    assert (dense.plate_area_fraction, dense.plate_height, dense.reading) == (1.5, -0.5, "dense")
+    assert Params.from_reading("dense", plate_height=-0.45).plate_height == -0.45
+    literal = Params.from_reading("literal")
+    assert literal.n_beads_per_plate == 300 and literal.plate_height == 0.5       # 300 beads per 16 x 16 plate
+    args = parse_args(["run", "--out", "x.nc", "--plate-height", "-0.45", "--reading", "dense"])
+    assert (args.plate_area_fraction, args.plate_height, args.reading) == (1.5, -0.45, "dense")
+    assert parse_args(["run", "--out", "x.nc"]).plate_area_fraction == READINGS["default"]["plate_area_fraction"]
+    with pytest.raises(ParameterError, match="reading"):
+        Params.from_reading("thick")
+    with pytest.raises(SystemExit):
+        parse_args(["run", "--out", "x.nc", "--reading", "thick"])
+    assert main(["run", "--out", str(tmp_path / "r.nc"), "--reading", "literal", "--lx", "4", "--ly", "4", "--lz", "4",
+                 "--phi", "0.3", "--t-max", "0.05", "--quiet"]) == 0

@@ -1,0 +1,22 @@
+"""Named readings of what the study leaves unstated about its plates (docs/model.md, "Box and
+plates"): each a set of plate height h, bead area fraction a_p, height jitter and plate mass.
+`--reading NAME` (config: `engine.reading`) starts from one; options given beside it win.
+
+The study's own words: beads "at h = 1/2", an area fraction "high (large non-physical
+overlaps are allowed)", "their mass is 300m". What each reading does to the regimes is
+measured, not assumed: docs/model.md and reports/.
+"""
+from __future__ import annotations
+
+READINGS = {
+    # beads just outside the grains' volume, a_p = 0.6 (10 % of the box): the default
+    "default": dict(plate_height=-0.5, plate_area_fraction=0.6, plate_jitter=0.25, plate_mass=300.0),
+    # overlapping beads, the study's "high area fraction": arrest moves down by about 0.05 in phi
+    "dense": dict(plate_height=-0.5, plate_area_fraction=1.5, plate_jitter=0.25, plate_mass=300.0),
+    # dense plates 0.05 d further in: in one seed at t = 30, 0.593 flowed, 0.608 and 0.614 arrested
+    "dense-h0.45": dict(plate_height=-0.45, plate_area_fraction=1.5, plate_jitter=0.25, plate_mass=300.0),
+    # the text taken literally: beads centred at h = 1/2, 300 beads of mass m per 16 x 16 plate
+    # (a_p = 300 (pi/4) / 256); random packs jam near phi = 0.50-0.55 there
+    "literal": dict(plate_height=0.5, plate_area_fraction=300 * 0.7853981633974483 / 256.0, plate_jitter=0.25,
+                    plate_mass=300.0),
+}
