@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 
 from .readings import READINGS
 
+_DEFAULT_PLATES = READINGS["default"]    # the plate fields' defaults are the default reading
+
 GRAIN_RADIUS = 0.5      # d = 1
 GRAIN_MASS = 1.0        # m = 1
 GRAIN_INERTIA = 0.4 * GRAIN_MASS * GRAIN_RADIUS ** 2   # (2/5) m R^2 = 0.1
@@ -41,10 +43,10 @@ class Params:
     gamma_n: float = field(default=50.0, metadata={"unit": "1 / t", "help": "normal damping rate"})
     k_t: float = field(default=5.7e4, metadata={"unit": "m / t^2", "help": "tangential spring constant"})
     mu: float = field(default=0.1, metadata={"unit": "1", "help": "Coulomb friction coefficient"})
-    plate_mass: float = field(default=300.0, metadata={"unit": "m", "help": "total mass M of the top plate [choice]"})
-    plate_area_fraction: float = field(default=0.6, metadata={"unit": "1", "help": "projected area fraction a_p of plate beads [choice]"})
-    plate_height: float = field(default=-0.5, metadata={"unit": "d", "help": "h: bottom beads at z = h + eps, top at lz - h + eps [choice]"})
-    plate_jitter: float = field(default=0.25, metadata={"unit": "d", "help": "eps uniform in [-jitter, jitter] per bead"})
+    plate_mass: float = field(default=_DEFAULT_PLATES["plate_mass"], metadata={"unit": "m", "help": "total mass M of the top plate [choice]"})
+    plate_area_fraction: float = field(default=_DEFAULT_PLATES["plate_area_fraction"], metadata={"unit": "1", "help": "projected area fraction a_p of plate beads [choice]"})
+    plate_height: float = field(default=_DEFAULT_PLATES["plate_height"], metadata={"unit": "d", "help": "h: bottom beads at z = h + eps, top at lz - h + eps [choice]"})
+    plate_jitter: float = field(default=_DEFAULT_PLATES["plate_jitter"], metadata={"unit": "d", "help": "eps uniform in [-jitter, jitter] per bead"})
     reading: str = field(default="default", metadata={"unit": "", "help": "the named reading of the plates (engine/readings.py) the plate values start from; values given beside it win"})
     start: str = field(default="disordered", metadata={"unit": "", "help": "initial state: disordered or ordered"})
     overlap_tol: float = field(default=1e-2, metadata={"unit": "d", "help": "largest overlap allowed in the relaxed start"})
