@@ -1,5 +1,6 @@
 """Small systems built directly from Model and State, without plates or walls unless asked."""
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
@@ -69,3 +70,21 @@ def copy_workflow(dest: Path) -> Path:
 def workdir(tmp_path):
     """A copy of the workflow, so tests never touch the user's results."""
     return copy_workflow(tmp_path)
+
+
+def smk(workdir, *args, timeout=900):
+    """Snakemake in `workdir`, output captured."""
+    return subprocess.run([*SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True, timeout=timeout)
+
+
+def run_cell_directly(cfg: dict, phi, force, seed, out) -> None:
+    """`python -m engine run` of one cell with the options the sweep gives it (the config's
+    engine section and its arrest settings), to compare with the sweep's file."""
+    r = cfg["regimes"]
+    settings = {**cfg["engine"], "arrest_time": r["arrest_time"], "arrest_velocity": r["jam_velocity"],
+                "arrest_kinetic_energy": r["arrest_kinetic_energy"]}
+    opts = []
+    for key, value in settings.items():
+        opts += ["--" + key.replace("_", "-"), *map(str, value if isinstance(value, list) else [value])]
+    subprocess.run([sys.executable, "-m", "engine", "run", "--phi", str(phi), "--force", str(force), "--seed", str(seed),
+                    *opts, "--quiet", "--out", str(out)], check=True)

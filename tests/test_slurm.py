@@ -5,7 +5,6 @@ from its checkpoint and ends bit for bit as an uninterrupted run.
 Needs a cluster: `bash tests/cluster/slurm-up.sh` brings one up (CI does, in .ci/run)."""
 import shutil
 import subprocess
-import sys
 import time
 
 import numpy as np
@@ -14,7 +13,8 @@ import pytest
 import xarray as xr
 import yaml
 
-from conftest import SNAKEMAKE, copy_workflow
+from conftest import SNAKEMAKE, copy_workflow, run_cell_directly
+from conftest import smk as _smk
 
 
 def _cluster_is_up() -> str:
@@ -34,10 +34,6 @@ pytestmark = pytest.mark.skipif(bool(WHY_NOT), reason=f"no SLURM cluster is up (
                                                       "bash tests/cluster/slurm-up.sh brings one up")
 pytest.importorskip("snakemake_executor_plugin_slurm", reason="pip install -e '.[cluster]'")
 PROFILE = ["--profile", "workflow/profiles/slurm"]
-
-
-def _smk(workdir, *args, timeout=900):
-    return subprocess.run([*SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True, timeout=timeout)
 
 
 def test_the_tiny_sweep_through_slurm_equals_a_local_run(tmp_path_factory):
@@ -83,13 +79,8 @@ def test_a_cancelled_run_is_resubmitted_and_resumes_bit_for_bit(tmp_path):
     assert proc.returncode == 0, out[-3000:]
     log = (workdir / "results" / "logs" / "simulate" / "disordered" / "phi0.500_F500_seed1.log").read_text()
     assert "resuming" in log                                  # the resubmitted job took up the checkpoint
-    e, r = cfg["engine"], cfg["regimes"]
     direct = tmp_path / "direct.nc"
-    subprocess.run([sys.executable, "-m", "engine", "run", "--phi", "0.5", "--force", "500", "--seed", "1",
-                    "--lx", str(e["lx"]), "--ly", str(e["ly"]), "--lz", str(e["lz"]), "--t-max", str(e["t_max"]),
-                    "--sample-every", str(e["sample_every"]), "--profile-every", str(e["profile_every"]),
-                    "--snapshot-times", *map(str, e["snapshot_times"]), "--arrest-time", str(r["arrest_time"]),
-                    "--quiet", "--out", str(direct)], check=True)
+    run_cell_directly(cfg, 0.5, 500, 1, direct)
     a, b = xr.load_dataset(workdir / target), xr.load_dataset(direct)
     for var in b.data_vars:
         np.testing.assert_array_equal(a[var].values, b[var].values, err_msg=var)

@@ -6,8 +6,6 @@ import re
 import signal
 import time
 import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -15,11 +13,8 @@ import pytest
 import xarray as xr
 import yaml
 
-from conftest import ROOT, SNAKEMAKE, copy_workflow
-
-
-def _smk(workdir, *args, timeout=600):
-    return subprocess.run([*SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True, timeout=timeout)
+from conftest import ROOT, SNAKEMAKE, copy_workflow, run_cell_directly
+from conftest import smk as _smk
 
 
 def _planned(stdout):
@@ -114,12 +109,7 @@ def test_end_to_end_tiny_config(workdir):
     extended = xr.load_dataset(res / "runs" / f"{name}.nc")
     assert extended.attrs["t_end"] == pytest.approx(cfg["engine"]["t_max"])
     one = workdir / "one.nc"
-    e = cfg["engine"]
-    args = ["--phi", "0.55", "--force", "2000", "--seed", "2", "--lx", str(e["lx"]), "--ly", str(e["ly"]),
-            "--lz", str(e["lz"]), "--t-max", str(e["t_max"]), "--sample-every", str(e["sample_every"]),
-            "--profile-every", str(e["profile_every"]), "--snapshot-times", *map(str, e["snapshot_times"]),
-            "--arrest-time", str(cfg["regimes"]["arrest_time"]), "--quiet"]
-    subprocess.run([sys.executable, "-m", "engine", "run", "--out", str(one), *args], check=True)
+    run_cell_directly(cfg, 0.55, 2000, 2, one)
     direct = xr.load_dataset(one)
     for var in direct.data_vars:
         np.testing.assert_array_equal(extended[var].values, direct[var].values, err_msg=var)
