@@ -15,6 +15,7 @@ import xarray as xr  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.ticker import NullFormatter  # noqa: E402
 
+from ..params import BEAD_RADIUS, GRAIN_RADIUS  # noqa: E402
 from .regimes import DISORDERED, JAMMED, ORDERED  # noqa: E402
 
 plt.rcParams.update({"font.size": 10, "axes.labelsize": 11, "legend.fontsize": 8, "figure.dpi": 120,
@@ -89,41 +90,73 @@ def _transient_points(ax, x, y, yerr=None, label=None):
                 label=label)
 
 
-def _circles(ax, x, y, color):
-    ax.add_collection(EllipseCollection(np.ones_like(x), np.ones_like(x), np.zeros_like(x), units="xy",
+def _circles(ax, x, y, radius, color):
+    ax.add_collection(EllipseCollection(2 * radius, 2 * radius, np.zeros_like(x), units="xy",
                                         offsets=np.column_stack([x, y]), offset_transform=ax.transData,
                                         facecolors=color, edgecolors="k", linewidths=0.3))
 
 
-def fig_sections(run: xr.Dataset, stem: str) -> None:
-    """Fig. 2: ZX (|y - ly/2| < 1/2) and YX sections at each snapshot time; the YX slab
-    (|z - z_l| < 0.3) is centred on the densest layer z_l near mid-height, so that it shows
-    one layer, not two."""
-    times = run.snapshot_time.values
+def plane_cut(position, axis: int, level: float, radius: float, period: float | None = None):
+    """The spheres of `radius` at `position` that the plane x_axis = level cuts: (which, the radii
+    of their circles of cut, sqrt(R^2 - distance^2)). `period`: the box length along axis, if
+    periodic there."""
+    dist = np.asarray(position)[:, axis] - level
+    if period:
+        dist -= period * np.round(dist / period)
+    which = np.abs(dist) < radius
+    return which, np.sqrt(radius ** 2 - dist[which] ** 2)
+
+
+def section_cuts(run: xr.Dataset, k: int) -> dict:
+    """Snapshot k cut by the ZX plane y = ly/2 and by the YX plane through the densest layer near
+    mid-height: {panel: [(kind, x, y, radii), ...]} for kind 'grain' and 'bead', with the top
+    plate's beads where the plate was at the snapshot's time."""
     lx, ly, lz = run.attrs["lx"], run.attrs["ly"], run.attrs["lz"]
+    pos = run.snapshot_position.isel(snapshot_time=k).values
+    t = float(run.snapshot_time.values[k])
+    x_plate = float(np.interp(t, run.time.values, run.x_plate.values))
+    top = run.top_bead_position_initial.values.copy()
+    top[:, 0] = (top[:, 0] + x_plate) % lx
+    beads = np.concatenate([run.bottom_bead_position.values, top])
+    near = pos[np.abs(pos[:, 2] - lz / 2) < 0.5, 2]
+    counts, edges = np.histogram(near, bins=10, range=(lz / 2 - 0.5, lz / 2 + 0.5))
+    z_layer = 0.5 * (edges[np.argmax(counts)] + edges[np.argmax(counts) + 1])
+    r_grain, r_bead = GRAIN_RADIUS, run.attrs.get("bead_radius", BEAD_RADIUS)
+    cuts = {"zx": [], "yx": [], "z_layer": z_layer}
+    for kind, p, r in (("grain", pos, r_grain), ("bead", beads, r_bead)):
+        which, radii = plane_cut(p, 1, ly / 2, r, ly)
+        cuts["zx"].append((kind, p[which, 0] % lx, p[which, 2], radii))
+        which, radii = plane_cut(p, 2, z_layer, r)
+        cuts["yx"].append((kind, p[which, 0] % lx, p[which, 1] % ly, radii))
+    return cuts
+
+
+SECTION_COLOURS = {"grain": "tab:blue", "bead": "0.15"}
+
+
+def fig_sections(run: xr.Dataset, stem: str) -> None:
+    """Fig. 2, as the study draws it: ZX (y = ly/2) and YX sections at each snapshot time, each
+    sphere drawn as its cut by the plane (circles of various sizes), the plates' beads dark. The
+    YX plane goes through the densest layer near mid-height, so that it shows one layer."""
+    times = run.snapshot_time.values
+    lx, ly = run.attrs["lx"], run.attrs["ly"]
     fig, axes = plt.subplots(2, max(1, len(times)), figsize=(4.2 * max(1, len(times)), 7.0), squeeze=False,
                              layout="constrained")
     if len(times) == 0:
         _note(axes[0, 0], "this run saved no snapshot")
     for k, t in enumerate(times):
-        pos = run.snapshot_position.isel(snapshot_time=k).values
-        zx = np.abs(pos[:, 1] - ly / 2) < 0.5
-        near = pos[np.abs(pos[:, 2] - lz / 2) < 0.5, 2]
-        counts, edges = np.histogram(near, bins=10, range=(lz / 2 - 0.5, lz / 2 + 0.5))
-        z_layer = 0.5 * (edges[np.argmax(counts)] + edges[np.argmax(counts) + 1])
-        yx = np.abs(pos[:, 2] - z_layer) < 0.3
-        ax = axes[0, k]
-        _circles(ax, pos[zx, 0], pos[zx, 2], "tab:blue")
-        ax.set(xlim=(0, lx), ylim=(run.attrs["wall_lo"], run.attrs["wall_hi"]), aspect="equal",
-               xlabel=r"$x$ [$d$]", ylabel=r"$z$ [$d$]", title=f"ZX section, t = {t:g}")
-        ax = axes[1, k]
-        _circles(ax, pos[yx, 0], pos[yx, 1], "tab:green")
-        ax.set(xlim=(0, lx), ylim=(0, ly), aspect="equal", xlabel=r"$x$ [$d$]", ylabel=r"$y$ [$d$]",
-               title=f"YX section at z = {z_layer:.1f}, t = {t:g}")
+        cuts = section_cuts(run, k)
+        for panel, ax in (("zx", axes[0, k]), ("yx", axes[1, k])):
+            for kind, x, y, radii in cuts[panel]:
+                _circles(ax, x, y, radii, SECTION_COLOURS[kind])
+        axes[0, k].set(xlim=(0, lx), ylim=(run.attrs["wall_lo"] - 0.5, run.attrs["wall_hi"] + 0.5), aspect="equal",
+                       xlabel=r"$x$ [$d$]", ylabel=r"$z$ [$d$]", title=f"ZX section at y = {ly / 2:g}, t = {t:g}")
+        axes[1, k].set(xlim=(0, lx), ylim=(0, ly), aspect="equal", xlabel=r"$x$ [$d$]", ylabel=r"$y$ [$d$]",
+                       title=f"YX section at z = {cuts['z_layer']:.2f}, t = {t:g}")
     study_f = run.attrs.get("study_force", run.attrs["force"] / (lx * ly) * 256.0)
     fig.suptitle(rf"$\phi$ = {run.attrs['phi']:g}, F = {study_f:g} on the study's 16$\times$16 plate "
                  f"(F = {run.attrs['force']:g} on this {lx:g} x {ly:g} plate), seed {run.attrs['seed']}, "
-                 f"{run.attrs['start']} start", fontsize=10)
+                 f"{run.attrs['start']} start; plate beads dark", fontsize=10)
     _save(fig, stem)
 
 

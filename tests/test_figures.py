@@ -1,0 +1,49 @@
+"""Fig. 2's sections: each sphere drawn as its cut by the plane, the plates' beads where they are."""
+import numpy as np
+import xarray as xr
+
+from engine.analysis.figures import fig_sections, plane_cut, section_cuts
+
+
+def test_plane_cut_gives_each_sphere_its_circle_of_cut():
+    pos = np.array([[0.0, 5.0, 0.0],     # in the plane: full radius
+                    [0.0, 5.25, 0.0],    # R/2 away: sqrt(3)/2 R
+                    [0.0, 5.6, 0.0],     # beyond R: not cut
+                    [0.0, 9.9, 0.0]])    # 0.1 away through the periodic boundary (ly = 10, plane at 0)
+    which, radii = plane_cut(pos, 1, 5.0, 0.5, 10.0)
+    assert which.tolist() == [True, True, False, False]
+    assert np.allclose(radii, [0.5, np.sqrt(3) / 4])
+    which, radii = plane_cut(pos, 1, 0.0, 0.5, 10.0)
+    assert which.tolist() == [False, False, False, True]
+    assert np.allclose(radii, [np.sqrt(0.25 - 0.01)])
+    which, _ = plane_cut(pos, 1, 0.0, 0.5)    # not periodic: 9.9 is far from 0
+    assert not which.any()
+
+
+def _run_with_one_snapshot(x_plate_at_snapshot):
+    lx = ly = 6.0
+    grains = np.array([[1.0, 3.0, 2.0], [2.0, 3.3, 2.1], [4.0, 1.0, 2.0]])
+    top = np.array([[1.0, 3.0, 4.5]])
+    bottom = np.array([[2.0, 3.3, -0.5]])
+    time = np.array([0.0, 1.0, 2.0])
+    return xr.Dataset(
+        {"snapshot_position": (("snapshot_time", "grain", "xyz"), grains[None]),
+         "x_plate": ("time", np.array([0.0, x_plate_at_snapshot / 2, x_plate_at_snapshot])),
+         "top_bead_position_initial": (("top_bead", "xyz"), top),
+         "bottom_bead_position": (("bottom_bead", "xyz"), bottom)},
+        coords={"snapshot_time": [2.0], "time": time},
+        attrs=dict(lx=lx, ly=ly, lz=4.0, wall_lo=-0.5, wall_hi=4.5, phi=0.6, force=1.0, seed=1, start="disordered"))
+
+
+def test_sections_cut_grains_and_beads_with_the_top_plate_moved(tmp_path):
+    run = _run_with_one_snapshot(x_plate_at_snapshot=5.5)
+    cuts = section_cuts(run, 0)
+    zx = {kind: (x, z, r) for kind, x, z, r in cuts["zx"]}
+    x, z, r = zx["grain"]            # the plane y = 3 cuts the first two grains
+    assert np.allclose(x, [1.0, 2.0]) and np.allclose(r, [0.5, 0.4])
+    x, z, r = zx["bead"]             # bottom bead as it is, top bead moved by 5.5 and wrapped (1 + 5.5 - 6)
+    assert np.allclose(x, [2.0, 0.5]) and np.allclose(z, [-0.5, 4.5]) and np.allclose(r, [0.4, 0.5])
+    yx = {kind: (x, y, r) for kind, x, y, r in cuts["yx"]}
+    assert len(yx["grain"][0]) == 3 and len(yx["bead"][0]) == 0   # a plane near z = 2 misses the plates
+    fig_sections(run, str(tmp_path / "fig2"))
+    assert (tmp_path / "fig2.png").stat().st_size > 1000
