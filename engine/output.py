@@ -224,6 +224,7 @@ def _read_checkpoint(path: str):
 def _why_not_resumable(saved: dict, p: Params, state: State, rec) -> str | None:
     """None if the checkpoint belongs to run `p`; else what differs."""
     now = _resumable_params(p)
+    saved = {**_resumable_params(Params()), **saved}     # a parameter added since it was saved: its default
     differ = [f"{k} = {saved.get(k)!r} there, {now.get(k)!r} here" for k in sorted(set(saved) | set(now))
               if saved.get(k) != now.get(k)]
     if differ:

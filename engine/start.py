@@ -57,5 +57,8 @@ def initial_state(p: Params) -> tuple[Model, State, StartInfo]:
             f"{p.plate_height:g}): after {iterations} FIRE iterations the largest overlap is {worst:.3g} d, "
             f"above overlap_tol = {p.overlap_tol:g} d. Lower phi, raise --overlap-tol, or raise --relax-max-iter.")
     state = State.at_rest(position, model)
+    if p.start_temperature > 0.0:
+        velocity = rng.normal(0.0, p.start_temperature ** 0.5, position.shape)
+        state.velocity[:] = velocity - velocity.mean(axis=0)
     setup(model, state)
     return model, state, StartInfo(relax_iterations=int(iterations), relax_max_overlap=float(worst))

@@ -2,6 +2,7 @@
 a warning, and the run resumes from the previous checkpoint or starts afresh, ending with the
 data of an uninterrupted run."""
 import shutil
+import warnings
 
 import numpy as np
 import pytest
@@ -87,4 +88,22 @@ def test_a_kill_between_checkpoint_files_resumes_from_the_previous(tmp_path, ref
     out, ckpt = _checkpoints(tmp_path)
     ckpt.unlink()
     res = _run(out, 0.3)
+    _assert_same_data(res, reference)
+
+
+def test_a_checkpoint_from_before_a_parameter_was_added_resumes_with_its_default(tmp_path, reference):
+    """Runs of a long campaign outlive engine versions: a checkpoint that lacks a parameter added
+    since (here start_temperature, added 2026-12-15) is read as having its default."""
+    import json
+    out, ckpt = tmp_path / "run.nc", tmp_path / "run.nc.checkpoint.npz"
+    _run(out, 0.2)
+    with np.load(ckpt) as z:
+        arrays = {k: z[k] for k in z.files}
+    meta = json.loads(str(arrays["meta"]))
+    del meta["params"]["start_temperature"]
+    arrays["meta"] = np.array(json.dumps(meta))
+    np.savez(ckpt, **arrays)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", CheckpointWarning)
+        res = _run(out, 0.3)
     _assert_same_data(res, reference)

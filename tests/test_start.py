@@ -72,3 +72,14 @@ def test_a_named_reading_sets_the_plates_and_given_values_win(tmp_path):
         parse_args(["run", "--out", "x.nc", "--reading", "thick"])
     assert main(["run", "--out", str(tmp_path / "r.nc"), "--reading", "literal", "--lx", "4", "--ly", "4", "--lz", "4",
                  "--phi", "0.3", "--t-max", "0.05", "--quiet"]) == 0
+
+
+def test_start_temperature_gives_maxwell_velocities_with_no_drift():
+    p = Params(phi=0.6, start_temperature=2.0, **SMALL).validate()
+    _, state, _ = initial_state(p)
+    v = state.velocity
+    assert np.allclose(v.mean(axis=0), 0.0, atol=1e-12)
+    assert np.var(v) == pytest.approx(2.0, rel=0.1)          # 3 x 206 components
+    assert np.all(state.omega == 0)
+    with pytest.raises(ParameterError, match="start_temperature"):
+        Params(start_temperature=-1.0).validate()
