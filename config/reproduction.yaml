@@ -1,0 +1,46 @@
+# The reproduction campaign (reports/reproduction/README.md): the study's box and Fig. 1 cells
+# in the reading that the screening chose (dense-h0.475: at F = 4e4, 0.593 and 0.608 flow and
+# 0.614 arrests, reports/screening_F4e4_t40), two seeds, and the ordered start where the
+# disordered one arrests (the study's claim g). One run is 1.5-2 hours per 1000 t on one core here.
+#
+# It spans sessions. t_max is raised in stages (200, 500, 1000, 2000), each stage one command:
+#     snakemake --cores 2 --configfile config/reproduction.yaml
+# which extends every run from its end state (bit for bit one longer run) and redraws the
+# tables and figures; add the stage's end to snapshot_times at the same time. The campaign's
+# next grid points, in order: study_force 100000; seed 3; then the low forces and the phi scan.
+grid:
+  phi: [0.593, 0.608, 0.614]
+  study_force: [40000]
+  seeds: [1, 2]
+  ordered_starts:
+    phi: [0.614]
+    study_force: [40000]
+engine:
+  reading: dense-h0.475
+  lx: 16
+  ly: 16
+  lz: 8
+  t_max: 200
+  sample_every: 0.5
+  profile_every: 20.0
+  snapshot_times: [0, 100, 200]
+  checkpoint_every: 10
+regimes:
+  jam_velocity: 0.05
+  order_psi6: 0.65
+  final_window: 0.5
+  smooth: 20
+  arrest_time: 20
+  arrest_kinetic_energy: 0.001
+stationarity:
+  min_independent: 20
+  min_fraction: 0.25
+  max_drift: 3
+fits:
+  bagnold_max_study_force: 10000
+  phi_min: 0.57
+  phi_max: 0.7
+figures:
+  timeseries: {study_force: 40000, phi: [0.593, 0.608, 0.614]}
+  sections: {phi: 0.608, study_force: 40000, seed: 1, start: disordered}
+  phi_scan_study_force: 40000
