@@ -15,6 +15,7 @@ def _fake_run(path, v, psi6=0.56, force=4e4, attrs=None):
     v = np.broadcast_to(np.asarray(v, float), (n,))
     ds = xr.Dataset({"v_shear": ("time", v), "psi6": ("time", np.full(n, psi6)),
                      "S_k": ("time", np.full(n, 2.0)), "S_peak": ("time", np.full(n, 30.0)),
+                     "kz_peak": ("time", np.full(n, 2 * np.pi / 0.9)),
                      "max_overlap": ("time", np.full(n, 1e-3)), "contact_number": ("time", np.full(n, 4.0))},
                     coords={"time": t}, attrs={"force": force, **(attrs or {})})
     ds.to_netcdf(path)

@@ -85,8 +85,8 @@ def test_end_to_end_tiny_config(workdir):
     assert (cells.eta_mean[cells.regime != "jammed"] > 0).all()
     fits = json.loads((res / "fits" / "fits.json").read_text())
     assert {"bagnold", "divergence", "ordered"} <= set(fits)
-    for name in ["fig1_vshear", "fig2_sections", "fig3_eta_force", "fig4_collapse", "fig5_eta_sk_phi",
-                 "fig5_flow_diagram"]:
+    for name in ["fig1_vshear", "fig1_order", "fig1_profiles", "fig2_sections", "fig3_eta_force", "fig4_collapse",
+                 "fig5_eta_sk_phi", "fig5_flow_diagram"]:
         for ext in ["png", "pdf"]:
             assert (res / "figures" / f"{name}.{ext}").stat().st_size > 1000, name
     # figures again from the tables: nothing is simulated

@@ -80,6 +80,67 @@ def fig_vshear(runs: xr.Dataset, study_force: float, phis: list[float], stem: st
     _save(fig, stem)
 
 
+def fig_order(runs: xr.Dataset, study_force: float, phis: list[float], stem: str, start: str = "disordered") -> None:
+    """Fig. 1's companion, the study's signature of ordering beside v_shear: for the runs of
+    Fig. 1, the in-layer order psi6, the layering (S at k_z = 2 pi/d and the peak of the k_z
+    scan) and the layer spacing 2 pi / k_z of that peak, against t."""
+    f = _nearest(runs.study_force.values, study_force)
+    box_f = float(runs.force.values[np.argmin(np.abs(runs.study_force.values - f))])
+    fig, axes = plt.subplots(len(phis), 3, figsize=(11, 2.2 * len(phis)), sharex=True, squeeze=False,
+                             layout="constrained")
+    for row, phi in zip(axes, phis):
+        ph = _nearest(runs.phi.values, phi)
+        sel = runs.sel(start=start, force=box_f, phi=ph)
+        for k, seed in enumerate(sel.seed.values):
+            run = sel.sel(seed=seed)
+            if np.all(np.isnan(run.v_shear)):
+                continue
+            colour = f"C{k}"
+            row[0].plot(sel.time, run.psi6, lw=0.8, color=colour, label=f"seed {int(seed)}")
+            row[1].plot(sel.time, run.S_peak, lw=0.8, color=colour)
+            row[1].plot(sel.time, run.S_k, lw=0.8, ls=":", color=colour)
+            row[2].plot(sel.time, 2 * np.pi / run.kz_peak, lw=0.8, color=colour)
+        row[0].set_ylabel(r"$\psi_6$")
+        row[1].set(ylabel=r"$S(k_z)$", yscale="log")
+        row[2].set_ylabel(r"layer spacing [$d$]")
+        row[0].set_title(rf"$\phi$ = {ph:.3f}, F = {f:g}: in-layer order", fontsize=9)
+        row[1].set_title("layering: scan peak (solid), at $k_z = 2\\pi/d$ (dotted)", fontsize=9)
+        row[2].set_title(r"$2\pi/k_z$ of the scan peak", fontsize=9)
+    for ax in axes[-1]:
+        ax.set_xlabel(r"$t$")
+    axes[0, 0].legend(loc="best")
+    _save(fig, stem)
+
+
+def fig_profiles(runs: list[xr.Dataset], stem: str) -> None:
+    """Density and velocity profiles across the gap, early and late in each run (and, where
+    the run changed regime, just before the change, read from its psi6): one row per run."""
+    fig, axes = plt.subplots(len(runs), 2, figsize=(8, 2.4 * max(1, len(runs))), squeeze=False,
+                             layout="constrained")
+    for row, run in zip(axes, runs):
+        pt = run.profile_time.values
+        study_f = run.attrs.get("study_force", run.attrs["force"])
+        row[0].set_title(rf"$\phi$ = {run.attrs['phi']:g}, F = {study_f:g}, seed {run.attrs['seed']}, "
+                         f"{run.attrs['start']}: density", fontsize=9)
+        row[1].set_title(r"$v_x(z)$", fontsize=9)
+        if len(pt) == 0:
+            _note(row[0], "no profile recorded")
+            continue
+        picks = {pt[0], pt[-1]}
+        psi = run.psi6.values
+        jump = np.flatnonzero(psi > 0.65)
+        if jump.size and run.time.values[jump[0]] > pt[0]:
+            picks.add(pt[max(0, np.searchsorted(pt, run.time.values[jump[0]]) - 1)])
+        for t in sorted(picks):
+            prof = run.sel(profile_time=t)
+            row[0].plot(run.z, prof.profile_density, lw=0.9, label=f"window ending t = {t:g}")
+            row[1].plot(run.z, prof.profile_vx, lw=0.9)
+        row[0].set(xlabel=r"$z$ [$d$]", ylabel="local packing fraction")
+        row[1].set(xlabel=r"$z$ [$d$]", ylabel=r"$v_x$ [$d/t$]")
+        row[0].legend(loc="upper center", fontsize=7)
+    _save(fig, stem)
+
+
 def _split_settled(g: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     settled = g.stationary.astype(bool)
     return g[settled], g[~settled]

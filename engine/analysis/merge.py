@@ -25,7 +25,7 @@ from ..params import STUDY_PLATE_AREA
 from .regimes import JAMMED, ORDERED, REGIMES, Thresholds, cell_regime, classify
 from .stationarity import Criteria, stationary_part
 
-SERIES_KEPT = ("v_shear", "psi6", "S_k", "S_peak")
+SERIES_KEPT = ("v_shear", "psi6", "S_k", "S_peak", "kz_peak")
 # parameters of the model that every run of one table must share (the others, such as t_max,
 # sampling, threads or the arrest settings, say how a run was done, not what it simulated)
 MODEL_PARAMETERS = ("lx", "ly", "lz", "dt", "k_n", "gamma_n", "k_t", "mu", "plate_mass", "plate_area_fraction",
@@ -64,6 +64,7 @@ class RunSummary:
     S_k_after: float = math.nan
     psi6_after: float = math.nan
     S_peak_after: float = math.nan
+    layer_spacing_after: float = math.nan   # 2 pi / k_z of the k_z scan's peak
     max_overlap: float = math.nan
     contact_number: float = math.nan
 
@@ -135,6 +136,7 @@ def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Cr
     s.S_k_after = float(ds.S_k.values[win].mean())
     s.psi6_after = float(ds.psi6.values[win].mean())
     s.S_peak_after = float(ds.S_peak.values[win].mean())
+    s.layer_spacing_after = float(np.mean(2 * np.pi / ds.kz_peak.values[win]))
     s.contact_number = float(ds.contact_number.values[win].mean())
     return s, ds[list(SERIES_KEPT)]
 
@@ -225,7 +227,7 @@ def cell_table(runs: pd.DataFrame) -> pd.DataFrame:
             "t_end_max": float(ok.t_end.max()) if len(ok) else math.nan,
             "t_transition_mean": mean("t_transition"),
             "S_k_before": mean("S_k_before"), "S_k_after": mean("S_k_after"), "psi6_after": mean("psi6_after"),
-            "S_peak_after": mean("S_peak_after"),
+            "S_peak_after": mean("S_peak_after"), "layer_spacing_after": mean("layer_spacing_after"),
             "max_overlap": float(ok.max_overlap.max()) if len(ok) else math.nan,
             "transient": "; ".join(f"seed {r.seed}: {r.transient_reason}" for r in same.itertuples()
                                    if not r.stationary),

@@ -90,7 +90,7 @@ def run_minutes(wildcards):
 
 # ----- figures
 FIG = "results/figures/{name}.{ext}"
-FIGURE_NAMES = ["fig1_vshear", "fig2_sections", "fig3_eta_force", "fig4_collapse", "fig5_eta_sk_phi",
+FIGURE_NAMES = ["fig1_vshear", "fig1_order", "fig1_profiles", "fig2_sections", "fig3_eta_force", "fig4_collapse", "fig5_eta_sk_phi",
                 "fig5_flow_diagram"]
 FIGURES = expand(FIG, name=FIGURE_NAMES, ext=["png", "pdf"])
 
@@ -100,6 +100,14 @@ def figure_outputs(name, caption):
         png=report(f"results/figures/{name}.png", caption=f"../report/{caption}", category="Figures"),
         pdf=f"results/figures/{name}.pdf",
     )
+
+
+def timeseries_runs():
+    """The run files of Fig. 1's cells (disordered starts, every seed), in phi then seed order."""
+    t = config["figures"]["timeseries"]
+    force = study_to_box(t["study_force"])
+    return [RUN_PATTERN.format(start="disordered", phi=fmt_phi(phi), force=force, seed=seed)
+            for phi in t["phi"] for seed in config["grid"]["seeds"]]
 
 
 def sections_run():

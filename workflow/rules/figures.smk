@@ -3,6 +3,8 @@
 
 localrules:
     fig_vshear,
+    fig_order,
+    fig_profiles,
     fig_sections,
     fig_eta_force,
     fig_collapse,
@@ -22,6 +24,38 @@ rule fig_vshear:
     params:
         figure="vshear",
         options=config["figures"]["timeseries"],
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_order:
+    input:
+        runs="results/tables/runs.nc",
+    output:
+        **figure_outputs("fig1_order", "fig1_order.rst"),
+    conda:
+        "../envs/sweep.yaml"
+    log:
+        "results/logs/figures/fig1_order.log",
+    params:
+        figure="order",
+        options=config["figures"]["timeseries"],
+    script:
+        "../scripts/figure.py"
+
+
+rule fig_profiles:
+    input:
+        run_files=timeseries_runs(),
+    output:
+        **figure_outputs("fig1_profiles", "fig1_profiles.rst"),
+    conda:
+        "../envs/sweep.yaml"
+    log:
+        "results/logs/figures/fig1_profiles.log",
+    params:
+        figure="profiles",
+        options={},
     script:
         "../scripts/figure.py"
 

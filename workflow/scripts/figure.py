@@ -14,6 +14,10 @@ def main(figure, inputs, options, png):
     cells = pd.read_csv(inputs["cells"]) if "cells" in inputs else None
     if figure == "vshear":
         figures.fig_vshear(xr.load_dataset(inputs["runs"]), options["study_force"], options["phi"], stem)
+    elif figure == "order":
+        figures.fig_order(xr.load_dataset(inputs["runs"]), options["study_force"], options["phi"], stem)
+    elif figure == "profiles":
+        figures.fig_profiles([xr.load_dataset(path) for path in inputs["run_files"]], stem)
     elif figure == "sections":
         figures.fig_sections(xr.load_dataset(inputs["run"]), stem)
     elif figure == "eta_force":
