@@ -90,6 +90,14 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--format", choices=["extxyz"], default="extxyz",
                         help="extended XYZ: one frame per snapshot, grains and plate beads as two species")
     export.add_argument("--out", default=None, help="output file (default: RUN.xyz beside the run file)")
+    summ = sub.add_parser("summarise", help="one line per run file: regime, time reached, ordering time, "
+                                            "v_shear before and after, order, layering (as the sweep's merge)",
+                          formatter_class=_DefaultsFormatter)
+    summ.add_argument("run_files", nargs="+", metavar="RUN.nc")
+    summ.add_argument("--order-psi6", type=float, default=0.65, help="ordered: psi6 above this (regimes.order_psi6)")
+    summ.add_argument("--smooth", type=int, default=20, help="samples in psi6's running mean (regimes.smooth)")
+    summ.add_argument("--jam-velocity", type=float, default=0.05, help="jammed: |v_shear| below this [d/t]")
+    summ.add_argument("--csv", default=None, help="also write the table to this CSV file")
     sub.add_parser("compile", help="compile the engine into the Numba cache with a tiny run (about 30 s the first "
                                    "time, 1 s when the cache is warm)")
     return parser
@@ -124,6 +132,37 @@ def export_run(run_file: str, out: str | None) -> int:
     return 0
 
 
+def summarise_runs(args) -> int:
+    import pandas as pd
+
+    from .analysis.merge import summarise_run
+    from .analysis.regimes import Thresholds
+    th = Thresholds(order_psi6=args.order_psi6, smooth=args.smooth, jam_velocity=args.jam_velocity)
+    rows = []
+    for path in args.run_files:
+        import xarray as xr
+        try:
+            ds = xr.load_dataset(path)
+        except (OSError, ValueError) as e:
+            print(f"error: cannot read {path}: {e}", file=sys.stderr)
+            return 2
+        a = ds.attrs
+        cell = dict(start=a["start"], phi=a["phi"], force=a["force"], seed=a["seed"])
+        s, _ = summarise_run(path, cell, th, plate_area=a["lx"] * a["ly"], ds=ds)
+        rows.append(dict(file=os.path.basename(path), reading=a.get("reading", ""), start=s.start, phi=s.phi,
+                         study_force=a.get("study_force", s.force), seed=s.seed, status=s.status, regime=s.regime,
+                         t_end=s.t_end, t_transition=s.t_transition, v_before=s.v_shear_before,
+                         v_mean=s.v_shear_mean, v_sem=s.v_shear_sem, stationary=s.stationary, eta=s.eta,
+                         eta_sem=s.eta_sem, psi6=s.psi6_after, S_peak=s.S_peak_after, S_k=s.S_k_after,
+                         spacing=s.layer_spacing_after, max_overlap=s.max_overlap))
+    table = pd.DataFrame(rows)
+    with pd.option_context("display.width", 250, "display.max_columns", 40):
+        print(table.round(4).to_string(index=False))
+    if args.csv:
+        table.round(5).to_csv(args.csv, index=False)
+    return 0
+
+
 def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """Warnings as one line a user reads (a set-aside checkpoint, say), without the source
     line (installed by `python -m engine` only, so that callers keep Python's handling)."""
@@ -147,6 +186,8 @@ def main(argv=None) -> int:
         return 0
     if args.command == "export":
         return export_run(args.run_file, args.out)
+    if args.command == "summarise":
+        return summarise_runs(args)
     if args.command == "run":
         from .simulation import run
         try:

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from engine.analysis.merge import MixedRunsError, merge_runs
+from engine.analysis.merge import MixedRunsError, merge_runs, summarise_run
 from engine.analysis.regimes import Thresholds
 from engine.output import write_failure
 from engine.params import Params
@@ -13,7 +13,7 @@ def _fake_run(path, v, psi6=0.56, force=4e4, attrs=None):
     t = np.linspace(0, 10, 201)
     n = t.size
     v = np.broadcast_to(np.asarray(v, float), (n,))
-    ds = xr.Dataset({"v_shear": ("time", v), "psi6": ("time", np.full(n, psi6)),
+    ds = xr.Dataset({"v_shear": ("time", v), "psi6": ("time", np.broadcast_to(np.asarray(psi6, float), (n,))),
                      "S_k": ("time", np.full(n, 2.0)), "S_peak": ("time", np.full(n, 30.0)),
                      "kz_peak": ("time", np.full(n, 2 * np.pi / 0.9)),
                      "max_overlap": ("time", np.full(n, 1e-3)), "contact_number": ("time", np.full(n, 4.0))},
@@ -108,3 +108,15 @@ def test_runs_of_different_model_parameters_are_refused_naming_them(tmp_path):
     msg = str(e.value)
     assert "plate_mass" in msg and str(tmp_path / "run3.nc") in msg and str(tmp_path / "run1.nc") in msg
     assert "k_n" not in msg and "t_max" not in msg      # equal, or not a model parameter
+
+
+def test_an_ordered_run_reports_its_speed_before_and_after_ordering(tmp_path):
+    """The study's jump: v_shear rises with psi6. The summary gives both speeds and the time."""
+    path = tmp_path / "jump.nc"
+    t = np.linspace(0, 10, 201)
+    _fake_run(path, np.where(t < 4, 10.0, 30.0) + 0.1 * np.sin(7 * t), psi6=np.where(t < 4, 0.55, 0.8))
+    cell = dict(start="disordered", phi="0.600", force="40000", seed="1")
+    s, _ = summarise_run(str(path), cell, Thresholds(order_psi6=0.65, smooth=1))
+    assert s.regime == "ordered" and s.t_transition == pytest.approx(4.0, abs=0.06)
+    assert s.v_shear_before == pytest.approx(10.0, abs=0.1) and s.v_shear_mean == pytest.approx(30.0, abs=0.1)
+    assert s.layer_spacing_after == pytest.approx(0.9)

@@ -6,6 +6,7 @@ import time
 import warnings
 
 import numpy as np
+import pandas as pd
 import pytest
 import xarray as xr
 
@@ -148,6 +149,11 @@ def test_an_arrested_run_stops_early_and_says_why(tmp_path):
     quiet = ds.time >= t_arrest
     assert (np.abs(ds.v_shear[quiet]) < 0.05).all()
     assert (ds.kinetic_energy[quiet] < 1e-3 * ds.attrs["n_grains"]).all()
+    csv = tmp_path / "summary.csv"
+    assert main(["summarise", str(out), "--csv", str(csv)]) == 0
+    row = pd.read_csv(csv).iloc[0]
+    assert row.regime == "jammed" and row.t_transition == pytest.approx(t_arrest, abs=0.011)
+    assert row.t_end == pytest.approx(t_end)
     assert main(["run", "--out", str(out), *ARREST, "--t-max", "8"]) == 0
     longer = xr.load_dataset(out)
     assert longer.attrs["t_end"] == t_end

@@ -60,6 +60,7 @@ class RunSummary:
     v_shear_sem: float = math.nan
     eta: float = math.nan
     eta_sem: float = math.nan
+    v_shear_before: float = math.nan   # ordered runs: mean v_shear over the later half of the time before ordering
     S_k_before: float = math.nan
     S_k_after: float = math.nan
     psi6_after: float = math.nan
@@ -130,6 +131,8 @@ def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Cr
             s.eta = study_force / st.mean
             s.eta_sem = study_force * st.sem / st.mean ** 2
         win = t >= st.t_start if st.n_samples else t >= t[-1]
+    if c.regime == ORDERED:
+        s.v_shear_before = float(v[(t >= c.t_transition / 2) & (t < c.t_transition)].mean())
     before = t < (s.window_start if np.isfinite(s.window_start) else c.t_transition)
     before[0] = False if before.sum() > 1 else before[0]     # leave out the t = 0 state where possible
     s.S_k_before = float(ds.S_k.values[before].mean()) if before.any() else math.nan
