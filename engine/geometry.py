@@ -73,22 +73,20 @@ def layered_positions(p: Params, rng: np.random.Generator) -> np.ndarray:
     Each plane has nx grains per row and ny rows (ny even, so the lattice is periodic),
     spacings lx/nx >= 1 and ly/ny >= sqrt(3)/2. The planes span the gap from plate to
     plate (the outer ones rest in the beads' roughness, so that both plates grip the
-    crystal), as many as fit at the spacing where neighbouring planes touch; when that
-    gives more sites than grains, sites are left empty at random (vacancies), so that N is
-    the same as for the disordered start.
+    crystal): the fewest planes that hold N grains, evenly spaced (at least as many as fit
+    where neighbouring planes touch would leave up to a plane's worth of vacancies: 17 % at
+    phi = 0.614 in the study's box, whose relaxed start then had psi6 = 0.63, no crystal).
+    The sites left over are left empty at random (vacancies), so that N is the same as for
+    the disordered start.
     """
     n = p.n_grains
     nx = max(1, int(math.floor(p.lx)))
     ny = max(2, 2 * int(math.floor(p.ly / math.sqrt(3.0))))
     ax, ay = p.lx / nx, p.ly / ny
     per_plane = nx * ny
-    # a B-site grain sits over the centroid of an A triangle, at in-plane distance d from
-    # its nearest A neighbours: planes touch at spacing sqrt(1 - d^2)
-    d = min(math.hypot(ax / 2, ay / 3), 2 * ay / 3)
-    touching = math.sqrt(max(1.0 - d * d, 0.0))
     z_lo = p.plate_height + p.plate_jitter + 0.5
     z_hi = p.lz - p.plate_height - p.plate_jitter - 0.5
-    n_planes = max(int(math.ceil(n / per_plane)), int(math.floor((z_hi - z_lo) / touching)) + 1)
+    n_planes = int(math.ceil(n / per_plane))
     zs = np.linspace(z_lo, z_hi, n_planes) if n_planes > 1 else np.array([0.5 * (z_lo + z_hi)])
     ix, iy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
     ix, iy = ix.ravel(), iy.ravel()

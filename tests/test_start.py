@@ -4,6 +4,7 @@ import pytest
 
 from engine.observables import contact_stats, mean_psi6
 from engine.params import ParameterError, Params
+from engine.geometry import layered_positions
 from engine.start import PackingError, initial_state
 
 SMALL = dict(lx=6.0, ly=6.0, lz=6.0)
@@ -83,3 +84,14 @@ def test_start_temperature_gives_maxwell_velocities_with_no_drift():
     assert np.all(state.omega == 0)
     with pytest.raises(ParameterError, match="start_temperature"):
         Params(start_temperature=-1.0).validate()
+
+
+def test_ordered_start_in_the_studys_box_is_a_crystal_with_few_vacancies():
+    """The fewest planes that hold N: at phi = 0.614 with the dense plates, 9 planes of 288
+    sites for 2402 grains (7 % vacancies). Ten planes, as many as fit touching, left 17 % empty,
+    and the relaxed start was no crystal (psi6 = 0.63)."""
+    p = Params.from_reading("dense-h0.475", phi=0.614, start="ordered").validate()
+    sites = layered_positions(p, np.random.default_rng(1))
+    assert len(sites) == p.n_grains == 2402 and np.unique(sites[:, 2]).size == 9
+    _, state, _ = initial_state(p)
+    assert mean_psi6(state.position, p.lx, p.ly) > 0.9
