@@ -131,8 +131,9 @@ def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Cr
             s.eta = study_force / st.mean
             s.eta_sem = study_force * st.sem / st.mean ** 2
         win = t >= st.t_start if st.n_samples else t >= t[-1]
-    if c.regime == ORDERED:
-        s.v_shear_before = float(v[(t >= c.t_transition / 2) & (t < c.t_transition)].mean())
+    earlier = (t >= c.t_transition / 2) & (t < c.t_transition)
+    if c.regime == ORDERED and earlier.any():      # (an ordered start is ordered from t = 0)
+        s.v_shear_before = float(v[earlier].mean())
     before = t < (s.window_start if np.isfinite(s.window_start) else c.t_transition)
     before[0] = False if before.sum() > 1 else before[0]     # leave out the t = 0 state where possible
     s.S_k_before = float(ds.S_k.values[before].mean()) if before.any() else math.nan
