@@ -131,9 +131,11 @@ def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Cr
             s.eta = study_force / st.mean
             s.eta_sem = study_force * st.sem / st.mean ** 2
         win = t >= st.t_start if st.n_samples else t >= t[-1]
-    earlier = (t >= c.t_transition / 2) & (t < c.t_transition)
-    if c.regime == ORDERED and earlier.any():      # (an ordered start is ordered from t = 0)
-        s.v_shear_before = float(v[earlier].mean())
+    # the later half of the time before ordering; psi6's running mean trails, so the rise
+    # starts up to `smooth` samples before t_transition
+    end = int(np.searchsorted(t, c.t_transition)) - th.smooth
+    if c.regime == ORDERED and end >= 2:      # (an ordered start is ordered from t = 0)
+        s.v_shear_before = float(v[max(1, end // 2):end].mean())
     before = t < (s.window_start if np.isfinite(s.window_start) else c.t_transition)
     before[0] = False if before.sum() > 1 else before[0]     # leave out the t = 0 state where possible
     s.S_k_before = float(ds.S_k.values[before].mean()) if before.any() else math.nan
