@@ -3,14 +3,15 @@
 # 0.614 arrests, reports/screening_F4e4_t40), two seeds, and the ordered start where the
 # disordered one arrests (the study's claim g). One run is 1.5-2 hours per 1000 t on one core here.
 #
-# It spans sessions. t_max is raised in stages (200, 500, 1000, 2000), each stage one command:
+# It spans sessions. t_max is raised in stages (200, 1000, 2000), each stage one command:
 #     snakemake --cores 2 --configfile config/reproduction.yaml
 # which extends every run from its end state (bit for bit one longer run) and redraws the
-# tables and figures; add the stage's end to snapshot_times at the same time. The campaign's
-# next grid points, in order: study_force 100000; seed 3; then the low forces and the phi scan.
+# tables and figures; add the stage's end to snapshot_times at the same time. One run can be
+# taken ahead by asking for its file. Where each run stands: reports/reproduction/runs.csv.
+# The campaign's next grid points, in order: seed 3; the low forces; the phi scan.
 grid:
   phi: [0.593, 0.608, 0.614]
-  study_force: [40000]
+  study_force: [40000, 100000]
   seeds: [1, 2]
   ordered_starts:
     phi: [0.614]
@@ -20,10 +21,10 @@ engine:
   lx: 16
   ly: 16
   lz: 8
-  t_max: 200
+  t_max: 1000
   sample_every: 0.5
   profile_every: 20.0
-  snapshot_times: [0, 100, 200]
+  snapshot_times: [0, 100, 200, 500, 1000]
   checkpoint_every: 10
 regimes:
   jam_velocity: 0.05
@@ -42,5 +43,5 @@ fits:
   phi_max: 0.7
 figures:
   timeseries: {study_force: 40000, phi: [0.593, 0.608, 0.614]}
-  sections: {phi: 0.608, study_force: 40000, seed: 1, start: disordered}
+  sections: {phi: 0.608, study_force: 40000, seed: 2, start: disordered}
   phi_scan_study_force: 40000

@@ -33,7 +33,8 @@ def test_lint_is_clean(workdir):
     assert "Congratulations" in r.stdout + r.stderr or not re.search(r"Lints for", r.stdout + r.stderr)
 
 
-@pytest.mark.parametrize("configfile", ["config/config.yaml", "config/paper.yaml", "config/tiny.yaml"])
+@pytest.mark.parametrize("configfile", ["config/config.yaml", "config/paper.yaml", "config/reproduction.yaml",
+                                        "config/tiny.yaml"])
 def test_dry_run_plans_every_cell(workdir, configfile):
     cfg = yaml.safe_load((workdir / configfile).read_text())
     g = cfg["grid"]
@@ -44,7 +45,8 @@ def test_dry_run_plans_every_cell(workdir, configfile):
     assert r.returncode == 0, r.stderr
     counts = _planned(r.stdout)
     assert counts["simulate"] == expected
-    assert counts["merge"] == counts["fit"] == 1 and counts["total"] == expected + 9
+    # merge, fit, 8 figures and `all`
+    assert counts["merge"] == counts["fit"] == 1 and counts["total"] == expected + 11
 
 
 def test_paper_grid_size():

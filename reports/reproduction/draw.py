@@ -1,0 +1,58 @@
+"""The reproduction report's tables and figures from the campaign's run files as they stand.
+
+Mid-campaign the runs are at different times (a stage is extended run by run), so this draws
+from whatever files there are, with the pipeline's own merge and figure functions and the
+thresholds of config/reproduction.yaml. Once a stage is whole, `snakemake --cores 2
+--configfile config/reproduction.yaml` writes the same figures under results/.
+
+    python reports/reproduction/draw.py CAMPAIGN_DIR      # e.g. /work/campaign
+"""
+import glob
+import os
+import sys
+
+import pandas as pd
+import xarray as xr
+import yaml
+
+from engine.analysis import figures
+from engine.analysis.merge import merge_runs
+from engine.analysis.regimes import Thresholds
+from engine.analysis.stationarity import Criteria
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def main(campaign: str) -> None:
+    cfg = yaml.safe_load(open(os.path.join(HERE, "..", "..", "config", "reproduction.yaml")))
+    paths = sorted(glob.glob(os.path.join(campaign, "results", "runs", "*", "*.nc")))
+    cells = []
+    for path in paths:
+        a = xr.open_dataset(path).attrs
+        cells.append(dict(start=a["start"], phi=f"{a['phi']:.3f}", force=f"{a['force']:g}", seed=str(a["seed"])))
+    th, crit = Thresholds.from_config(cfg["regimes"]), Criteria.from_config(cfg["stationarity"])
+    ds, runs, table = merge_runs(cells, paths, th, crit, 256.0)
+    runs.assign(path=[os.path.relpath(p, campaign) for p in runs.path]).round(5).to_csv(
+        os.path.join(HERE, "runs.csv"), index=False)
+    table.round(5).to_csv(os.path.join(HERE, "viscosity.csv"), index=False)
+    ts = cfg["figures"]["timeseries"]
+    for force in sorted(set(ds.study_force.values)):
+        tag = f"F{force:g}"
+        figures.fig_vshear(ds, force, ts["phi"], os.path.join(HERE, f"fig1_vshear_{tag}"))
+        figures.fig_order(ds, force, ts["phi"], os.path.join(HERE, f"fig1_order_{tag}"))
+    fig1 = [p for p in paths if "/disordered/" in p and "_F40000_" in p]
+    figures.fig_profiles([xr.load_dataset(p) for p in fig1], os.path.join(HERE, "fig1_profiles_F40000"))
+    s = cfg["figures"]["sections"]
+    section = os.path.join(campaign, "results", "runs", s["start"],
+                           f"phi{s['phi']:.3f}_F{s['study_force']:g}_seed{s['seed']}.nc")
+    figures.fig_sections(xr.load_dataset(section), os.path.join(HERE, "fig2_sections"))
+    for pdf in glob.glob(os.path.join(HERE, "*.pdf")):     # the PNGs are the report's; PDFs stay out of git
+        os.remove(pdf)
+    with pd.option_context("display.width", 250, "display.max_columns", 30):
+        print(runs[["start", "phi", "study_force", "seed", "regime", "t_end", "t_transition", "v_shear_before",
+                    "v_shear_mean", "v_shear_sem", "stationary", "eta", "eta_sem", "psi6_after", "S_peak_after",
+                    "layer_spacing_after"]].round(3).to_string(index=False))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
