@@ -66,6 +66,7 @@ def fig_vshear(runs: xr.Dataset, study_force: float, phis: list[float], stem: st
                 ax.plot([t0, t_end], [mean, mean], ls="--", lw=1.2, color=line.get_color(),
                         alpha=1.0 if bool(run.stationary) else 0.4)
         codes = sel.regime_code.values
+        codes = codes[np.isfinite(codes)]       # (a seed that has no run at this cell)
         tally = ", ".join(sorted({names[int(c)] for c in codes}))
         flowing = int(np.isin(codes, [0, 1]).sum())
         if flowing:
