@@ -29,8 +29,11 @@ ETA_LABEL = r"$\eta = F/\langle v_{shear}\rangle$  [$m\,d^{-1}t^{-1}$]"
 F_LABEL = r"$F$ on the study's 16$\times$16 plate ($=256\,\sigma$)  [$m\,d\,t^{-2}$]"
 
 
+PNG_DPI = 150     # (reports that commit PNGs lower it)
+
+
 def _save(fig, stem: str) -> None:
-    fig.savefig(f"{stem}.png", dpi=150)
+    fig.savefig(f"{stem}.png", dpi=PNG_DPI)
     fig.savefig(f"{stem}.pdf")
     plt.close(fig)
 

@@ -21,6 +21,7 @@ from engine.analysis.regimes import Thresholds
 from engine.analysis.stationarity import Criteria
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+figures.PNG_DPI = 80      # small PNGs for git
 
 
 def main(campaign: str) -> None:
