@@ -1,17 +1,18 @@
 # The reproduction campaign (reports/reproduction/README.md): the study's box and Fig. 1 cells
 # in the reading that the screening chose (dense-h0.475: at F = 4e4, 0.593 and 0.608 flow and
-# 0.614 arrests, reports/screening_F4e4_t40), two seeds, and the ordered start where the
-# disordered one arrests (the study's claim g). One run is 1.5-2 hours per 1000 t on one core here.
+# 0.614 arrests, reports/screening_F4e4_t40), at the study's F = 4e4 and 1e5 and two smaller
+# forces, two seeds, and the ordered start where the disordered one arrests (the study's
+# claim g). A flowing run takes about 1 hour per 1000 t on one core here.
 #
 # It spans sessions. t_max is raised in stages (200, 1000, 2000), each stage one command:
 #     snakemake --cores 2 --configfile config/reproduction.yaml
 # which extends every run from its end state (bit for bit one longer run) and redraws the
 # tables and figures; add the stage's end to snapshot_times at the same time. One run can be
 # taken ahead by asking for its file. Where each run stands: reports/reproduction/runs.csv.
-# The campaign's next grid points, in order: seed 3; the low forces; the phi scan.
+# The campaign's next grid points, in order: seed 3; the phi scan (0.58, 0.60, 0.62, 0.63).
 grid:
   phi: [0.593, 0.608, 0.614]
-  study_force: [40000, 100000]
+  study_force: [4000, 10000, 40000, 100000]
   seeds: [1, 2]
   ordered_starts:
     phi: [0.614]
