@@ -134,13 +134,13 @@ def export_run(run_file: str, out: str | None) -> int:
 
 def summarise_runs(args) -> int:
     import pandas as pd
+    import xarray as xr
 
     from .analysis.merge import summarise_run
     from .analysis.regimes import Thresholds
     th = Thresholds(order_psi6=args.order_psi6, smooth=args.smooth, jam_velocity=args.jam_velocity)
     rows = []
     for path in args.run_files:
-        import xarray as xr
         try:
             ds = xr.load_dataset(path)
         except (OSError, ValueError) as e:

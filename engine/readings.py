@@ -16,7 +16,8 @@ READINGS = {
     # dense plates 0.025 d further in: at F = 4e4 (2 seeds, t = 40) 0.593 and 0.608 flowed and 0.614
     # arrested, the ends of the study's Fig. 1 (reports/screening_F4e4_t40): the reproduction's reading
     "dense-h0.475": dict(plate_height=-0.475, plate_area_fraction=1.5, plate_jitter=0.25, plate_mass=300.0),
-    # dense plates 0.05 d further in: in one seed at t = 30, 0.593 flowed, 0.608 and 0.614 arrested
+    # dense plates 0.05 d further in: at F = 4e4 (2 seeds, t = 40) 0.593 flowed, 0.608 arrested in
+    # one seed of two, 0.614 in both
     "dense-h0.45": dict(plate_height=-0.45, plate_area_fraction=1.5, plate_jitter=0.25, plate_mass=300.0),
     # the text taken literally: beads centred at h = 1/2, 300 beads of mass m per 16 x 16 plate
     # (a_p = 300 (pi/4) / 256); random packs jam near phi = 0.50-0.55 there

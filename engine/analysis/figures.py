@@ -47,11 +47,16 @@ def _nearest(values, target):
     return float(values[np.argmin(np.abs(values - target))])
 
 
+def _forces_nearest(runs: xr.Dataset, study_force: float) -> tuple[float, float]:
+    """(the study's F of the runs nearest to study_force, the same force on this box's plate)."""
+    f = _nearest(runs.study_force.values, study_force)
+    return f, float(runs.force.values[np.argmin(np.abs(runs.study_force.values - f))])
+
+
 def fig_vshear(runs: xr.Dataset, study_force: float, phis: list[float], stem: str, start: str = "disordered") -> None:
     """Fig. 1: v_shear(t) at one F for three phi, every seed; each run's stationary part
     marked by its mean (dashed, from the start of the stationary part on)."""
-    f = _nearest(runs.study_force.values, study_force)
-    box_f = float(runs.force.values[np.argmin(np.abs(runs.study_force.values - f))])
+    f, box_f = _forces_nearest(runs, study_force)
     fig, axes = plt.subplots(len(phis), 1, figsize=(6, 2.2 * len(phis)), sharex=True, squeeze=False)
     names = {-1: "failed", 0: DISORDERED, 1: ORDERED, 2: JAMMED}
     for ax, phi in zip(axes[:, 0], phis):
@@ -88,8 +93,7 @@ def fig_order(runs: xr.Dataset, study_force: float, phis: list[float], stem: str
     """Fig. 1's companion, the study's signature of ordering beside v_shear: for the runs of
     Fig. 1, the in-layer order psi6, the layering (S at k_z = 2 pi/d and the peak of the k_z
     scan) and the layer spacing 2 pi / k_z of that peak, against t."""
-    f = _nearest(runs.study_force.values, study_force)
-    box_f = float(runs.force.values[np.argmin(np.abs(runs.study_force.values - f))])
+    f, box_f = _forces_nearest(runs, study_force)
     fig, axes = plt.subplots(len(phis), 3, figsize=(11, 2.2 * len(phis)), sharex=True, squeeze=False,
                              layout="constrained")
     for row, phi in zip(axes, phis):
