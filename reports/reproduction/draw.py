@@ -16,6 +16,7 @@ import xarray as xr
 import yaml
 
 from engine.analysis import figures
+from engine.analysis.fits import fit_bagnold, fit_divergence, fit_ordered, fits_table
 from engine.analysis.merge import merge_runs
 from engine.analysis.regimes import Thresholds
 from engine.analysis.stationarity import Criteria
@@ -47,6 +48,13 @@ def main(campaign: str) -> None:
     section = os.path.join(campaign, "results", "runs", s["start"],
                            f"phi{s['phi']:.3f}_F{s['study_force']:g}_seed{s['seed']}.nc")
     figures.fig_sections(xr.load_dataset(section), os.path.join(HERE, "fig2_sections"))
+    f = cfg["fits"]
+    fits = {"bagnold": fit_bagnold(table, f["bagnold_max_study_force"]),
+            "divergence": fit_divergence(table, f["phi_min"], f["phi_max"]), "ordered": fit_ordered(table)}
+    fits_table(fits["bagnold"], fits["divergence"], fits["ordered"]).to_csv(os.path.join(HERE, "fits.csv"), index=False)
+    figures.fig_eta_force(table, fits, os.path.join(HERE, "fig3_eta_force"))
+    figures.fig_eta_sk_phi(table, 100000, os.path.join(HERE, "fig5_eta_sk_phi_F100000"))
+    figures.fig_flow_diagram(table, fits["divergence"], os.path.join(HERE, "fig5_flow_diagram"))
     for pdf in glob.glob(os.path.join(HERE, "*.pdf")):     # the PNGs are the report's; PDFs stay out of git
         os.remove(pdf)
     with pd.option_context("display.width", 250, "display.max_columns", 30):
