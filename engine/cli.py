@@ -136,10 +136,10 @@ def summarise_runs(args) -> int:
     import pandas as pd
     import xarray as xr
 
-    from .analysis.merge import summarise_run
+    from .analysis.merge import RUN_COLUMNS_SHOWN, run_table, summarise_run
     from .analysis.regimes import Thresholds
     th = Thresholds(order_psi6=args.order_psi6, smooth=args.smooth, jam_velocity=args.jam_velocity)
-    rows = []
+    tables = []
     for path in args.run_files:
         try:
             ds = xr.load_dataset(path)
@@ -148,16 +148,12 @@ def summarise_runs(args) -> int:
             return 2
         a = ds.attrs
         cell = dict(start=a["start"], phi=a["phi"], force=a["force"], seed=a["seed"])
-        s, _ = summarise_run(path, cell, th, plate_area=a["lx"] * a["ly"], ds=ds)
-        rows.append(dict(file=os.path.basename(path), reading=a.get("reading", ""), start=s.start, phi=s.phi,
-                         study_force=a.get("study_force", s.force), seed=s.seed, status=s.status, regime=s.regime,
-                         t_end=s.t_end, t_transition=s.t_transition, v_before=s.v_shear_before,
-                         v_mean=s.v_shear_mean, v_sem=s.v_shear_sem, stationary=s.stationary, eta=s.eta,
-                         eta_sem=s.eta_sem, psi6=s.psi6_after, S_peak=s.S_peak_after, S_k=s.S_k_after,
-                         spacing=s.layer_spacing_after, max_overlap=s.max_overlap))
-    table = pd.DataFrame(rows)
+        plate_area = a["lx"] * a["ly"]
+        s, _ = summarise_run(path, cell, th, plate_area=plate_area, ds=ds)
+        tables.append(run_table([s], plate_area).assign(reading=a.get("reading", "")))
+    table = pd.concat(tables, ignore_index=True)
     with pd.option_context("display.width", 250, "display.max_columns", 40):
-        print(table.round(4).to_string(index=False))
+        print(table[["path", "reading", *RUN_COLUMNS_SHOWN]].round(4).to_string(index=False))
     if args.csv:
         table.round(5).to_csv(args.csv, index=False)
     return 0

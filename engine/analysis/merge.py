@@ -161,7 +161,7 @@ def merge_runs(cells: list[dict], paths: list[str], th: Thresholds, criteria: Cr
         summaries.append(s)
         if ts is not None:
             series.append(ts.expand_dims(start=[s.start], phi=[s.phi], force=[s.force], seed=[s.seed]))
-    runs = with_stress(pd.DataFrame([asdict(s) for s in summaries]), plate_area)
+    runs = run_table(summaries, plate_area)
     idx = ["start", "phi", "force", "seed"]
     scalars = (runs.set_index(idx).drop(columns=["path", "message", "status", "regime", "transient_reason",
                                                  "stress", "study_force"]).to_xarray())
@@ -186,6 +186,17 @@ def merge_runs(cells: list[dict], paths: list[str], th: Thresholds, criteria: Cr
     ds.attrs["stationarity_criteria"] = str(asdict(criteria))
     ds.attrs["plate_area"] = plate_area
     return ds, runs, cell_table(runs)
+
+
+def run_table(summaries: list[RunSummary], plate_area: float) -> pd.DataFrame:
+    """One row per run (runs.csv), forces also as stress and as the study's force."""
+    return with_stress(pd.DataFrame([asdict(s) for s in summaries]), plate_area)
+
+
+# the columns of the run table a person reads first (`python -m engine summarise`)
+RUN_COLUMNS_SHOWN = ["start", "phi", "study_force", "seed", "status", "regime", "t_end", "t_transition",
+                     "v_shear_before", "v_shear_mean", "v_shear_sem", "stationary", "eta", "eta_sem", "psi6_after",
+                     "S_peak_after", "layer_spacing_after"]
 
 
 def with_stress(table: pd.DataFrame, plate_area: float) -> pd.DataFrame:

@@ -17,7 +17,7 @@ import yaml
 
 from engine.analysis import figures
 from engine.analysis.fits import fit_bagnold, fit_divergence, fit_ordered, fits_table
-from engine.analysis.merge import merge_runs
+from engine.analysis.merge import RUN_COLUMNS_SHOWN, merge_runs
 from engine.analysis.regimes import Thresholds
 from engine.analysis.stationarity import Criteria
 
@@ -58,9 +58,7 @@ def main(campaign: str) -> None:
     for pdf in glob.glob(os.path.join(HERE, "*.pdf")):     # the PNGs are the report's; PDFs stay out of git
         os.remove(pdf)
     with pd.option_context("display.width", 250, "display.max_columns", 30):
-        print(runs[["start", "phi", "study_force", "seed", "regime", "t_end", "t_transition", "v_shear_before",
-                    "v_shear_mean", "v_shear_sem", "stationary", "eta", "eta_sem", "psi6_after", "S_peak_after",
-                    "layer_spacing_after"]].round(3).to_string(index=False))
+        print(runs[RUN_COLUMNS_SHOWN].round(3).to_string(index=False))
 
 
 if __name__ == "__main__":
