@@ -120,9 +120,9 @@ def fig_order(runs: xr.Dataset, study_force: float, phis: list[float], stem: str
     _save(fig, stem)
 
 
-def fig_profiles(runs: list[xr.Dataset], stem: str) -> None:
+def fig_profiles(runs: list[xr.Dataset], order_psi6: float, stem: str) -> None:
     """Density and velocity profiles across the gap, early and late in each run (and, where
-    the run changed regime, just before the change, read from its psi6): one row per run."""
+    the run ordered, psi6 > order_psi6, just before): one row per run."""
     fig, axes = plt.subplots(len(runs), 2, figsize=(8, 2.4 * max(1, len(runs))), squeeze=False,
                              layout="constrained")
     for row, run in zip(axes, runs):
@@ -136,7 +136,7 @@ def fig_profiles(runs: list[xr.Dataset], stem: str) -> None:
             continue
         picks = {pt[0], pt[-1]}
         psi = run.psi6.values
-        jump = np.flatnonzero(psi > 0.65)
+        jump = np.flatnonzero(psi > order_psi6)
         if jump.size and run.time.values[jump[0]] > pt[0]:
             picks.add(pt[max(0, np.searchsorted(pt, run.time.values[jump[0]]) - 1)])
         for t in sorted(picks):

@@ -43,7 +43,7 @@ def main(campaign: str) -> None:
         figures.fig_vshear(ds, force, ts["phi"], os.path.join(HERE, f"fig1_vshear_{tag}"))
         figures.fig_order(ds, force, ts["phi"], os.path.join(HERE, f"fig1_order_{tag}"))
     fig1 = [p for p in paths if "/disordered/" in p and "_F40000_" in p]
-    figures.fig_profiles([xr.load_dataset(p) for p in fig1], os.path.join(HERE, "fig1_profiles_F40000"))
+    figures.fig_profiles([xr.load_dataset(p) for p in fig1], th.order_psi6, os.path.join(HERE, "fig1_profiles_F40000"))
     s = cfg["figures"]["sections"]
     section = os.path.join(campaign, "results", "runs", s["start"],
                            f"phi{s['phi']:.3f}_F{s['study_force']:g}_seed{s['seed']}.nc")

@@ -55,7 +55,7 @@ rule fig_profiles:
         "results/logs/figures/fig1_profiles.log",
     params:
         figure="profiles",
-        options={},
+        options={"order_psi6": config["regimes"]["order_psi6"]},
     script:
         "../scripts/figure.py"
 

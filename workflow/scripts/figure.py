@@ -17,7 +17,7 @@ def main(figure, inputs, options, png):
     elif figure == "order":
         figures.fig_order(xr.load_dataset(inputs["runs"]), options["study_force"], options["phi"], stem)
     elif figure == "profiles":
-        figures.fig_profiles([xr.load_dataset(path) for path in inputs["run_files"]], stem)
+        figures.fig_profiles([xr.load_dataset(path) for path in inputs["run_files"]], options["order_psi6"], stem)
     elif figure == "sections":
         figures.fig_sections(xr.load_dataset(inputs["run"]), stem)
     elif figure == "eta_force":
