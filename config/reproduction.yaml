@@ -9,7 +9,8 @@
 # which extends every run from its end state (bit for bit one longer run) and redraws the
 # tables and figures; add the stage's end to snapshot_times at the same time. One run can be
 # taken ahead by asking for its file. Where each run stands: reports/reproduction/runs.csv.
-# The campaign's next grid points, in order: seed 3; the phi scan (0.58, 0.60, 0.62, 0.63).
+# The campaign's next grid points: the phi scan below 0.593 (config/reproduction_phi_scan.yaml,
+# its own campaign directory), then seed 3.
 grid:
   phi: [0.593, 0.608, 0.614]
   study_force: [4000, 10000, 40000, 100000]

@@ -120,3 +120,31 @@ def test_an_ordered_run_reports_its_speed_before_and_after_ordering(tmp_path):
     assert s.regime == "ordered" and s.t_transition == pytest.approx(4.0, abs=0.06)
     assert s.v_shear_before == pytest.approx(10.0, abs=0.1) and s.v_shear_mean == pytest.approx(30.0, abs=0.1)
     assert s.layer_spacing_after == pytest.approx(0.9)
+
+
+def test_a_cell_whose_seeds_split_keeps_both_flows_for_the_fits(tmp_path):
+    """One seed orders, one stays disordered: the cell counts as ordered (the flow diagram's
+    tie rule), but flows.csv has a row per branch, and the Bagnold fit takes the disordered
+    runs of such cells."""
+    from engine.analysis.fits import fit_bagnold, fit_ordered
+    from engine.analysis.merge import flow_table
+    cells, paths = [], []
+    for force in (1e3, 4e3, 1e4):
+        v_dis = force / (3.0 * force ** 0.5)               # eta = 3 F^0.5 in disordered flow
+        for seed, (v, psi6) in enumerate([(v_dis, 0.55), (3 * v_dis, 0.8)], start=1):
+            p = tmp_path / f"F{force:g}_s{seed}.nc"
+            _fake_run(p, v + 0.01 * v * np.sin(np.linspace(0, 60, 201)), psi6=psi6, force=force)
+            cells.append(dict(start="disordered", phi="0.600", force=str(force), seed=str(seed)))
+            paths.append(str(p))
+    _, runs, table = merge_runs(cells, paths, Thresholds(order_psi6=0.65, smooth=1), plate_area=256.0)
+    assert list(table.regime) == ["ordered"] * 3
+    flows = flow_table(runs)
+    assert len(flows) == 6 and set(flows.regime) == {"disordered", "ordered"}
+    assert set(flows.n_ok) == {1} and set(flows.n_cell) == {2}
+    dis = flows[flows.regime == "disordered"].set_index("force")
+    assert dis.loc[4e3].eta_mean == pytest.approx(3 * 4e3 ** 0.5, rel=1e-3) and dis.loc[4e3].seeds == "1"
+    assert fit_bagnold(table, 1e4)[0]["n_cells"] == 0          # the majority table has no disordered cell
+    fit = fit_bagnold(flows, 1e4)[0]
+    assert fit["n_cells"] == 3 and fit["left_out"] == {"ordered": 3}
+    assert fit["alpha"] == pytest.approx(0.5, abs=0.01)
+    assert fit_ordered(flows)["n_cells"] == 3

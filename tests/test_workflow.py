@@ -34,7 +34,7 @@ def test_lint_is_clean(workdir):
 
 
 @pytest.mark.parametrize("configfile", ["config/config.yaml", "config/paper.yaml", "config/reproduction.yaml",
-                                        "config/tiny.yaml"])
+                                        "config/reproduction_phi_scan.yaml", "config/tiny.yaml"])
 def test_dry_run_plans_every_cell(workdir, configfile):
     cfg = yaml.safe_load((workdir / configfile).read_text())
     g = cfg["grid"]
@@ -85,6 +85,9 @@ def test_end_to_end_tiny_config(workdir):
     assert np.allclose(cells.study_force, cells.force * 256 / 25)
     assert set(cells.regime) <= {"disordered", "ordered", "jammed"}
     assert (cells.eta_mean[cells.regime != "jammed"] > 0).all()
+    flows = pd.read_csv(res / "tables" / "flows.csv")       # the fits' table: every flowing run, by branch
+    n_flowing = cells.n_disordered.sum() + cells.n_ordered.sum()
+    assert flows.n_ok.sum() == n_flowing and set(flows.regime) <= {"disordered", "ordered"}
     fits = json.loads((res / "fits" / "fits.json").read_text())
     assert {"bagnold", "divergence", "ordered"} <= set(fits)
     for name in ["fig1_vshear", "fig1_order", "fig1_profiles", "fig2_sections", "fig3_eta_force", "fig4_collapse",

@@ -236,7 +236,8 @@ def _power_line(ax, x, c, alpha, **kw):
 
 def fig_eta_force(cells: pd.DataFrame, fits: dict, stem: str) -> None:
     """Fig. 3: eta(F) for several phi in disordered flow with the fitted power laws; ordered
-    flow beside it. Transient cells open and grey."""
+    flow beside it. `cells`: the flows table (merge.flow_table), the fits' own. Transient
+    flows open and grey."""
     fig, (ax, ins) = plt.subplots(1, 2, figsize=(9, 4.2), gridspec_kw={"width_ratios": [2.2, 1]},
                                   layout="constrained")
     dis = cells[(cells.start == "disordered") & (cells.regime == DISORDERED)]
@@ -283,8 +284,8 @@ def fig_eta_force(cells: pd.DataFrame, fits: dict, stem: str) -> None:
 
 
 def fig_collapse(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
-    """Fig. 4: eta / A(F) against phi_c(F) - phi for every F (stationary cells; the fit's);
-    inset phi_c(F)."""
+    """Fig. 4: eta / A(F) against phi_c(F) - phi for every F (the stationary disordered flows
+    of the flows table, the fit's); inset phi_c(F)."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
     if divergence.get("status") != "ok":
         _note(ax, "no divergence fit:\n" + divergence.get("status", ""))

@@ -5,8 +5,11 @@ change (stationarity.py), and eta = F / <v_shear> over it with a standard error 
 number of independent samples. F there is the study's force, 256 sigma (the force on the
 study's 16 x 16 plate at the run's shear stress), so that boxes of any size give the study's
 eta; in the study's box it is the force on the plate. A run whose stationary part is too short is `transient`.
-Per cell: eta over the runs of the cell's regime, with an error that carries both the runs'
-own errors and the seed-to-seed scatter; a cell is stationary when all those runs are.
+Per cell (viscosity.csv): the cell's regime, the most common among its runs, and eta over the
+runs of that regime, with an error that carries both the runs' own errors and the
+seed-to-seed scatter; a cell is stationary when all those runs are. Per flow (flows.csv, what
+the fits read): the same numbers over a cell's disordered runs and over its ordered runs, so
+that a cell whose seeds split keeps both branches.
 
 A run file that is missing, unreadable or marked unpackable is reported and skipped; the
 merge itself goes on.
@@ -22,7 +25,7 @@ import pandas as pd
 import xarray as xr
 
 from ..params import STUDY_PLATE_AREA
-from .regimes import JAMMED, ORDERED, REGIMES, Thresholds, cell_regime, classify
+from .regimes import DISORDERED, JAMMED, ORDERED, REGIMES, Thresholds, cell_regime, classify
 from .stationarity import Criteria, stationary_part
 
 SERIES_KEPT = ("v_shear", "psi6", "S_k", "S_peak", "kz_peak")
@@ -220,34 +223,76 @@ def combine_seeds(eta: np.ndarray, sem: np.ndarray) -> tuple[float, float]:
     return float(np.mean(eta)), math.sqrt(var / n)
 
 
+def _flow_numbers(same: pd.DataFrame) -> dict:
+    """eta and v_shear over runs of one flowing regime: over the stationary ones, or, where
+    none is, over all of them (a transient number, flagged)."""
+    settled = same[same.stationary.astype(bool)]
+    used = settled if len(settled) else same
+    eta, eta_sem = combine_seeds(used.eta.to_numpy(float), used.eta_sem.to_numpy(float))
+    v, v_sem = combine_seeds(used.v_shear_mean.to_numpy(float), used.v_shear_sem.to_numpy(float))
+    return {"stationary": bool(len(same) and len(settled) == len(same)),
+            "n_stationary": len(settled), "n_transient": len(same) - len(settled),
+            "eta_mean": eta, "eta_sem": eta_sem, "v_shear_mean": v, "v_shear_sem": v_sem,
+            "n_independent": float(used.n_independent.sum()) if len(used) else math.nan,
+            "window_start_mean": float(used.window_start.mean()) if len(used) else math.nan,
+            "transient": "; ".join(f"seed {r.seed}: {r.transient_reason}" for r in same.itertuples()
+                                   if not r.stationary)}
+
+
+def _cell_keys(g: pd.DataFrame, start, phi, force) -> dict:
+    return {"start": start, "phi": phi, "force": force, "stress": g.stress.iloc[0], "study_force": g.study_force.iloc[0]}
+
+
 def cell_table(runs: pd.DataFrame) -> pd.DataFrame:
+    """One row per (start, phi, F) cell: its regime (regimes.cell_regime) and eta over the runs
+    of that regime (viscosity.csv, the flow diagram's table)."""
     rows = []
     for (start, phi, force), g in runs.groupby(["start", "phi", "force"], sort=True):
         ok = g[g.status == "ok"]
         regime = cell_regime(list(ok.regime)) if len(ok) else "failed"
         same = ok[(ok.regime == regime) & (regime != JAMMED)]
-        settled = same[same.stationary.astype(bool)]
-        used = settled if len(settled) else same          # a transient cell keeps a number, flagged
-        eta, eta_sem = combine_seeds(used.eta.to_numpy(float), used.eta_sem.to_numpy(float))
-        v, v_sem = combine_seeds(used.v_shear_mean.to_numpy(float), used.v_shear_sem.to_numpy(float))
         mean = lambda col: float(ok[col].mean()) if len(ok) and ok[col].notna().any() else math.nan
+        numbers = _flow_numbers(same)
+        transient = numbers.pop("transient")
         rows.append({
-            "start": start, "phi": phi, "force": force, "stress": g.stress.iloc[0], "study_force": g.study_force.iloc[0],
+            **_cell_keys(g, start, phi, force),
             "n_runs": len(g), "n_ok": len(ok), "regime": regime,
             "n_disordered": int((ok.regime == "disordered").sum()), "n_ordered": int((ok.regime == "ordered").sum()),
             "n_jammed": int((ok.regime == "jammed").sum()),
-            "stationary": bool(len(same) and len(settled) == len(same)),
-            "n_stationary": len(settled), "n_transient": len(same) - len(settled),
-            "eta_mean": eta, "eta_sem": eta_sem, "v_shear_mean": v, "v_shear_sem": v_sem,
-            "n_independent": float(used.n_independent.sum()) if len(used) else math.nan,
-            "window_start_mean": float(used.window_start.mean()) if len(used) else math.nan,
+            **numbers,
             "t_end_max": float(ok.t_end.max()) if len(ok) else math.nan,
             "t_transition_mean": mean("t_transition"),
             "S_k_before": mean("S_k_before"), "S_k_after": mean("S_k_after"), "psi6_after": mean("psi6_after"),
             "S_peak_after": mean("S_peak_after"), "layer_spacing_after": mean("layer_spacing_after"),
             "max_overlap": float(ok.max_overlap.max()) if len(ok) else math.nan,
-            "transient": "; ".join(f"seed {r.seed}: {r.transient_reason}" for r in same.itertuples()
-                                   if not r.stationary),
+            "transient": transient,
             "problems": "; ".join(f"seed {r.seed}: {r.status} ({r.message})" for r in g.itertuples() if r.status != "ok"),
         })
     return pd.DataFrame(rows)
+
+
+def flow_table(runs: pd.DataFrame) -> pd.DataFrame:
+    """One row per (start, phi, F, flowing regime) with runs in it (flows.csv, the fits' table):
+    eta over that cell's runs of that regime. A cell whose seeds split between disordered and
+    ordered flow has a row for each, so each branch's fit keeps its runs whatever the
+    cell's majority is. n_ok counts the branch's runs, n_cell the cell's."""
+    rows = []
+    for (start, phi, force), g in runs.groupby(["start", "phi", "force"], sort=True):
+        ok = g[g.status == "ok"]
+        for regime in (DISORDERED, ORDERED):
+            same = ok[ok.regime == regime]
+            if not len(same):
+                continue
+            mean = lambda col: float(same[col].mean()) if same[col].notna().any() else math.nan
+            rows.append({**_cell_keys(g, start, phi, force), "regime": regime, "n_ok": len(same), "n_cell": len(ok),
+                         "seeds": " ".join(str(s) for s in same.seed), **_flow_numbers(same),
+                         "t_end_max": float(same.t_end.max()), "t_transition_mean": mean("t_transition"),
+                         "psi6_after": mean("psi6_after"), "S_k_after": mean("S_k_after"),
+                         "S_peak_after": mean("S_peak_after"), "layer_spacing_after": mean("layer_spacing_after")})
+    return pd.DataFrame(rows, columns=FLOW_COLUMNS)
+
+
+FLOW_COLUMNS = ["start", "phi", "force", "stress", "study_force", "regime", "n_ok", "n_cell", "seeds", "stationary",
+                "n_stationary", "n_transient", "eta_mean", "eta_sem", "v_shear_mean", "v_shear_sem", "n_independent",
+                "window_start_mean", "transient", "t_end_max", "t_transition_mean", "psi6_after", "S_k_after",
+                "S_peak_after", "layer_spacing_after"]

@@ -5,7 +5,10 @@ from whatever files there are, with the pipeline's own merge and figure function
 thresholds of config/reproduction.yaml. Once a stage is whole, `snakemake --cores 2
 --configfile config/reproduction.yaml` writes the same figures under results/.
 
-    python reports/reproduction/draw.py CAMPAIGN_DIR      # e.g. /work/campaign
+    python reports/reproduction/draw.py CAMPAIGN_DIR [MORE_DIRS]   # e.g. /work/campaign /work/phiscan
+
+The first directory is the main campaign (config/reproduction.yaml: Fig. 2's run is there);
+others, such as the phi scan's (config/reproduction_phi_scan.yaml), add their runs.
 """
 import glob
 import os
@@ -17,7 +20,7 @@ import yaml
 
 from engine.analysis import figures
 from engine.analysis.fits import fit_bagnold, fit_divergence, fit_ordered, fits_table
-from engine.analysis.merge import RUN_COLUMNS_SHOWN, merge_runs
+from engine.analysis.merge import RUN_COLUMNS_SHOWN, flow_table, merge_runs
 from engine.analysis.regimes import Thresholds
 from engine.analysis.stationarity import Criteria
 
@@ -25,18 +28,21 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 figures.PNG_DPI = 80      # small PNGs for git
 
 
-def main(campaign: str) -> None:
+def main(campaigns: list[str]) -> None:
     cfg = yaml.safe_load(open(os.path.join(HERE, "..", "..", "config", "reproduction.yaml")))
-    paths = sorted(glob.glob(os.path.join(campaign, "results", "runs", "*", "*.nc")))
+    paths = sorted(p for c in campaigns for p in glob.glob(os.path.join(c, "results", "runs", "*", "*.nc")))
     cells = []
     for path in paths:
         a = xr.open_dataset(path).attrs
         cells.append(dict(start=a["start"], phi=f"{a['phi']:.3f}", force=f"{a['force']:g}", seed=str(a["seed"])))
     th, crit = Thresholds.from_config(cfg["regimes"]), Criteria.from_config(cfg["stationarity"])
     ds, runs, table = merge_runs(cells, paths, th, crit, 256.0)
-    runs.assign(path=[os.path.relpath(p, campaign) for p in runs.path]).round(5).to_csv(
+    parent = os.path.commonpath([os.path.dirname(os.path.abspath(c)) for c in campaigns])   # paths name their campaign
+    runs.assign(path=[os.path.relpath(p, parent) for p in runs.path]).round(5).to_csv(
         os.path.join(HERE, "runs.csv"), index=False)
     table.round(5).to_csv(os.path.join(HERE, "viscosity.csv"), index=False)
+    flows = flow_table(runs)
+    flows.round(5).to_csv(os.path.join(HERE, "flows.csv"), index=False)
     ts = cfg["figures"]["timeseries"]
     for force in sorted(set(ds.study_force.values)):
         tag = f"F{force:g}"
@@ -45,14 +51,16 @@ def main(campaign: str) -> None:
     fig1 = [p for p in paths if "/disordered/" in p and "_F40000_" in p]
     figures.fig_profiles([xr.load_dataset(p) for p in fig1], th.order_psi6, os.path.join(HERE, "fig1_profiles_F40000"))
     s = cfg["figures"]["sections"]
-    section = os.path.join(campaign, "results", "runs", s["start"],
+    section = os.path.join(campaigns[0], "results", "runs", s["start"],
                            f"phi{s['phi']:.3f}_F{s['study_force']:g}_seed{s['seed']}.nc")
     figures.fig_sections(xr.load_dataset(section), os.path.join(HERE, "fig2_sections"))
     f = cfg["fits"]
-    fits = {"bagnold": fit_bagnold(table, f["bagnold_max_study_force"]),
-            "divergence": fit_divergence(table, f["phi_min"], f["phi_max"]), "ordered": fit_ordered(table)}
+    fits = {"bagnold": fit_bagnold(flows, f["bagnold_max_study_force"]),
+            "divergence": fit_divergence(flows, f["phi_min"], f["phi_max"]), "ordered": fit_ordered(flows),
+            "bagnold_max_study_force": f["bagnold_max_study_force"]}
     fits_table(fits["bagnold"], fits["divergence"], fits["ordered"]).to_csv(os.path.join(HERE, "fits.csv"), index=False)
-    figures.fig_eta_force(table, fits, os.path.join(HERE, "fig3_eta_force"))
+    figures.fig_eta_force(flows, fits, os.path.join(HERE, "fig3_eta_force"))
+    figures.fig_collapse(flows, fits["divergence"], os.path.join(HERE, "fig4_collapse"))
     figures.fig_eta_sk_phi(table, 100000, os.path.join(HERE, "fig5_eta_sk_phi_F100000"))
     figures.fig_flow_diagram(table, fits["divergence"], os.path.join(HERE, "fig5_flow_diagram"))
     for pdf in glob.glob(os.path.join(HERE, "*.pdf")):     # the PNGs are the report's; PDFs stay out of git
@@ -62,4 +70,4 @@ def main(campaign: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(sys.argv[1:])

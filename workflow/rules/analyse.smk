@@ -13,6 +13,7 @@ rule merge:
         runs="results/tables/runs.nc",
         run_table="results/tables/runs.csv",
         cells=report("results/tables/viscosity.csv", caption="../report/viscosity.rst", category="Tables"),
+        flows=report("results/tables/flows.csv", caption="../report/flows.rst", category="Tables"),
     conda:
         "../envs/sweep.yaml"
     log:
@@ -28,7 +29,7 @@ rule merge:
 
 rule fit:
     input:
-        cells="results/tables/viscosity.csv",
+        flows="results/tables/flows.csv",
     output:
         json="results/fits/fits.json",
         table=report("results/fits/fits.csv", caption="../report/fits.rst", category="Tables"),

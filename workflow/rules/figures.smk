@@ -78,7 +78,7 @@ rule fig_sections:
 
 rule fig_eta_force:
     input:
-        cells="results/tables/viscosity.csv",
+        cells="results/tables/flows.csv",
         fits="results/fits/fits.json",
     output:
         **figure_outputs("fig3_eta_force", "fig3.rst"),
@@ -95,7 +95,7 @@ rule fig_eta_force:
 
 rule fig_collapse:
     input:
-        cells="results/tables/viscosity.csv",
+        cells="results/tables/flows.csv",
         fits="results/fits/fits.json",
     output:
         **figure_outputs("fig4_collapse", "fig4.rst"),

@@ -1,4 +1,5 @@
-"""Snakemake script: power-law fits of the viscosity over stationary cells (fits.json, fits.csv)."""
+"""Snakemake script: power-law fits of the viscosity over the stationary flows of flows.csv
+(fits.json, fits.csv)."""
 import json
 import sys
 
@@ -7,8 +8,8 @@ import pandas as pd
 from engine.analysis.fits import fit_bagnold, fit_divergence, fit_ordered, fits_table
 
 
-def main(cell_table, fits, out_json, out_table):
-    cells = pd.read_csv(cell_table)
+def main(flow_table, fits, out_json, out_table):
+    cells = pd.read_csv(flow_table)
     bagnold = fit_bagnold(cells, fits["bagnold_max_study_force"])
     divergence = fit_divergence(cells, fits["phi_min"], fits["phi_max"])
     ordered = fit_ordered(cells)
@@ -23,4 +24,4 @@ def main(cell_table, fits, out_json, out_table):
 
 if __name__ == "__main__" and "snakemake" in globals():
     sys.stderr = open(snakemake.log[0], "w")
-    main(snakemake.input.cells, snakemake.params.fits, snakemake.output.json, snakemake.output.table)
+    main(snakemake.input.flows, snakemake.params.fits, snakemake.output.json, snakemake.output.table)

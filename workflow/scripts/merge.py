@@ -1,17 +1,18 @@
-"""Snakemake script: merge the run files into runs.nc, runs.csv and viscosity.csv."""
+"""Snakemake script: merge the run files into runs.nc, runs.csv, viscosity.csv and flows.csv."""
 import sys
 
-from engine.analysis.merge import merge_runs
+from engine.analysis.merge import flow_table, merge_runs
 from engine.analysis.regimes import Thresholds
 from engine.analysis.stationarity import Criteria
 
 
-def main(cells, paths, regimes, stationarity, plate_area, out_runs, out_run_table, out_cells):
+def main(cells, paths, regimes, stationarity, plate_area, out_runs, out_run_table, out_cells, out_flows):
     ds, runs, table = merge_runs(cells, paths, Thresholds.from_config(regimes), Criteria.from_config(stationarity),
                                  plate_area)
     ds.to_netcdf(out_runs, engine="netcdf4")
     runs.to_csv(out_run_table, index=False)
     table.to_csv(out_cells, index=False)
+    flow_table(runs).to_csv(out_flows, index=False)
     bad = runs[runs.status != "ok"]
     print(f"merged {len(runs)} runs: {len(runs) - len(bad)} ok, {len(bad)} not", file=sys.stderr)
     for r in bad.itertuples():
@@ -25,4 +26,5 @@ def main(cells, paths, regimes, stationarity, plate_area, out_runs, out_run_tabl
 if __name__ == "__main__" and "snakemake" in globals():
     sys.stderr = open(snakemake.log[0], "w")
     main(snakemake.params.cells, list(snakemake.input), snakemake.params.regimes, snakemake.params.stationarity,
-         snakemake.params.plate_area, snakemake.output.runs, snakemake.output.run_table, snakemake.output.cells)
+         snakemake.params.plate_area, snakemake.output.runs, snakemake.output.run_table, snakemake.output.cells,
+         snakemake.output.flows)
