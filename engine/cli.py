@@ -98,6 +98,11 @@ def build_parser() -> argparse.ArgumentParser:
     summ.add_argument("--smooth", type=int, default=20, help="samples in psi6's running mean (regimes.smooth)")
     summ.add_argument("--jam-velocity", type=float, default=0.05, help="jammed: |v_shear| below this [d/t]")
     summ.add_argument("--csv", default=None, help="also write the table to this CSV file")
+    peek = sub.add_parser("from-checkpoint", help="write the run file of a run from its checkpoint, as it stands "
+                                                  "there (a run in progress, or one a sweep is extending)",
+                          formatter_class=_DefaultsFormatter)
+    peek.add_argument("checkpoint", metavar="CHECKPOINT.npz", help="a run's checkpoint (only read)")
+    peek.add_argument("--out", required=True, help="the run file to write (netCDF)")
     sub.add_parser("compile", help="compile the engine into the Numba cache with a tiny run (about 30 s the first "
                                    "time, 1 s when the cache is warm)")
     return parser
@@ -159,6 +164,17 @@ def summarise_runs(args) -> int:
     return 0
 
 
+def run_file_from_checkpoint(checkpoint: str, out: str) -> int:
+    from .simulation import write_run_from_checkpoint
+    try:
+        done = write_run_from_checkpoint(checkpoint, out)
+    except (OSError, ValueError, KeyError) as e:
+        print(f"error: cannot read {checkpoint} as a run's checkpoint: {type(e).__name__}: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {out}: the run at t = {done['t']:g} (stop_reason = {done['stop_reason']!r})", file=sys.stderr)
+    return 0
+
+
 def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """Warnings as one line a user reads (a set-aside checkpoint, say), without the source
     line (installed by `python -m engine` only, so that callers keep Python's handling)."""
@@ -184,6 +200,8 @@ def main(argv=None) -> int:
         return export_run(args.run_file, args.out)
     if args.command == "summarise":
         return summarise_runs(args)
+    if args.command == "from-checkpoint":
+        return run_file_from_checkpoint(args.checkpoint, args.out)
     if args.command == "run":
         from .simulation import run
         try:

@@ -198,7 +198,7 @@ def _set_aside(path: str, why: str) -> str:
     return aside
 
 
-def _read_checkpoint(path: str):
+def read_checkpoint(path: str):
     with np.load(path) as z:
         meta = json.loads(str(z["meta"]))
         state = State.from_arrays({k[len("state."):]: z[k] for k in z.files if k.startswith("state.")})
@@ -247,7 +247,7 @@ def load_checkpoint(path: str, p: Params):
         if not os.path.exists(candidate):
             continue
         try:
-            saved, plates, state, rec, start = _read_checkpoint(candidate)
+            saved, plates, state, rec, start = read_checkpoint(candidate)
         except Exception as e:      # truncated, empty, garbage, or of another format
             _set_aside(candidate, f"cannot be read ({type(e).__name__}: {e})")
             continue

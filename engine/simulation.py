@@ -10,7 +10,7 @@ import numpy as np
 from .integrate import advance
 from .observables import (accumulate_profiles, contact_stats, kinetic_energy, mean_psi6,
                           structure_factor)
-from .output import discard_previous_checkpoint, load_checkpoint, save_checkpoint, write_run
+from .output import discard_previous_checkpoint, load_checkpoint, read_checkpoint, save_checkpoint, write_run
 from .params import Params
 from .record import Record
 from .start import initial_state
@@ -173,6 +173,24 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     say(f"wrote {out}: {steps_done} steps in {elapsed:.1f} s ({speed:.0f} steps/s, "
         f"{speed * p.n_grains:.3g} grain-steps/s), final v_shear = {state.plate[V_PLATE]:.4g}")
     return stop
+
+
+def write_run_from_checkpoint(checkpoint: str, out: str) -> dict:
+    """Write the run file of the run in `checkpoint` as it stands there: a run in progress,
+    or one a sweep is extending (Snakemake removes a job's output before the job runs). The
+    checkpoint is only read. The file is the one a run with t_max = the checkpoint's time
+    writes, with stop_reason 'checkpoint' (unless the run had arrested, or left the model's
+    range, by then). Returns {'t': time reached, 'stop_reason': ...}."""
+    saved, plates, state, rec, start = read_checkpoint(checkpoint)
+    t = state.step * float(saved["dt"])
+    p = Params.from_dict({**saved, "t_max": t, "snapshot_times": tuple(rec.snapshot_time)}).validate()
+    t_arrest = arrested_since(p, rec, state.n_grains)
+    overlap = overlap_exceeded(p, rec)
+    stop = {"status": "overlap_exceeded" if overlap else "ok", "message": overlap,
+            "stop_reason": "overlap_limit" if overlap else "arrested" if t_arrest is not None else "checkpoint",
+            "t_arrest": t_arrest if t_arrest is not None else float("nan")}
+    write_run(out, p, Model.from_params(p, plates), state, rec, start, steps_per_second=float("nan"), stop=stop)
+    return {"t": t, "stop_reason": stop["stop_reason"]}
 
 
 def _snapshots(p: Params, state: State, rec: Record, t: float, schedule: list[float]) -> None:

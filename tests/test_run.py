@@ -247,3 +247,21 @@ def test_compile_then_fresh_processes_prepare_a_start():
             "initial_state(Params(phi=0.5, lx=8, ly=8, lz=6).validate())")
     for _ in range(2):
         assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+def test_a_run_file_from_its_checkpoint_is_the_run_file_at_that_time(tmp_path):
+    """`from-checkpoint` gives the run as it stands in its checkpoint (for a run that a sweep
+    is extending, whose file Snakemake removed): the same series and end state as the run's
+    own file at that time, the checkpoint untouched, so the run extends from it as before."""
+    ck = tmp_path / "run.npz"
+    own = xr.load_dataset(_cli(tmp_path, "own.nc", *TINY, "--t-max", "0.2", "--checkpoint", str(ck),
+                               "--checkpoint-every", "0.1", "--snapshot-times", "0", "0.1"))
+    before = ck.read_bytes()
+    assert main(["from-checkpoint", str(ck), "--out", str(tmp_path / "peek.nc")]) == 0
+    assert ck.read_bytes() == before
+    peek = xr.load_dataset(tmp_path / "peek.nc")
+    for name in ["v_shear", "psi6", "kz_peak", "profile_vx", "snapshot_position", "grain_position_final"]:
+        np.testing.assert_array_equal(peek[name].values, own[name].values)
+    assert peek.attrs["t_max"] == pytest.approx(0.2) and peek.attrs["stop_reason"] == "checkpoint"
+    assert own.attrs["stop_reason"] == "t_max"
+    assert main(["from-checkpoint", str(tmp_path / "own.nc"), "--out", str(tmp_path / "x.nc")]) == 2

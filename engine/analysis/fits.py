@@ -141,7 +141,7 @@ def fit_divergence(cells: pd.DataFrame, phi_min: float, phi_max: float) -> dict:
     res = {"n_cells": int(len(data)), "left_out": left_out, "window": [phi_min, phi_max]}
     if not forces:
         return {**res, "status": f"needs stationary disordered flow at >= 3 phi in [{phi_min:g}, {phi_max:g}] "
-                                 f"at some force; has {dict(counts.astype(int))}"}
+                                 f"at some force; has {({float(f): int(n) for f, n in counts.items()})}"}
     q, err, chi2, dof = _joint(data, forces)
     nf = len(forces)
     return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]),

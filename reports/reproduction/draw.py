@@ -7,12 +7,14 @@ thresholds of config/reproduction.yaml. Once a stage is whole, `snakemake --core
 
     python reports/reproduction/draw.py CAMPAIGN_DIR [MORE_DIRS]   # e.g. /work/campaign /work/phiscan
 
-The first directory is the main campaign (config/reproduction.yaml: Fig. 2's run is there);
-others, such as the phi scan's (config/reproduction_phi_scan.yaml), add their runs.
+The first directory is the main campaign (config/reproduction.yaml); others, such as the phi
+scan's (config/reproduction_phi_scan.yaml), add their runs. A run that a stage is extending
+(its file removed by Snakemake) is read from its checkpoint (`python -m engine from-checkpoint`).
 """
 import glob
 import os
 import sys
+import tempfile
 
 import pandas as pd
 import xarray as xr
@@ -23,22 +25,45 @@ from engine.analysis.fits import fit_bagnold, fit_divergence, fit_ordered, fits_
 from engine.analysis.merge import RUN_COLUMNS_SHOWN, flow_table, merge_runs
 from engine.analysis.regimes import Thresholds
 from engine.analysis.stationarity import Criteria
+from engine.simulation import write_run_from_checkpoint
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 figures.PNG_DPI = 80      # small PNGs for git
 
 
+def run_files(campaign: str, scratch: str) -> dict[str, str]:
+    """{run file: what runs.csv calls it} of the campaign. A run that a stage is extending
+    (Snakemake removed its file; its checkpoint is there) is written from its checkpoint under
+    `scratch`, and named by its checkpoint."""
+    name = lambda path: os.path.relpath(path, os.path.dirname(os.path.abspath(campaign)))
+    files = {p: name(p) for p in glob.glob(os.path.join(campaign, "results", "runs", "*", "*.nc"))}
+    for ck in glob.glob(os.path.join(campaign, "results", "checkpoints", "*", "*.npz")):
+        rel = os.path.relpath(ck, os.path.join(campaign, "results", "checkpoints"))[: -len(".npz")] + ".nc"
+        if not os.path.exists(os.path.join(campaign, "results", "runs", rel)):
+            out = os.path.join(scratch, os.path.basename(campaign), rel)
+            write_run_from_checkpoint(ck, out)
+            files[out] = name(ck)
+    return files
+
+
 def main(campaigns: list[str]) -> None:
+    with tempfile.TemporaryDirectory() as scratch:
+        files = {}
+        for c in campaigns:
+            files.update(run_files(c, scratch))
+        draw(dict(sorted(files.items(), key=lambda kv: kv[1])))
+
+
+def draw(files: dict[str, str]) -> None:
+    paths = list(files)
     cfg = yaml.safe_load(open(os.path.join(HERE, "..", "..", "config", "reproduction.yaml")))
-    paths = sorted(p for c in campaigns for p in glob.glob(os.path.join(c, "results", "runs", "*", "*.nc")))
     cells = []
     for path in paths:
         a = xr.open_dataset(path).attrs
         cells.append(dict(start=a["start"], phi=f"{a['phi']:.3f}", force=f"{a['force']:g}", seed=str(a["seed"])))
     th, crit = Thresholds.from_config(cfg["regimes"]), Criteria.from_config(cfg["stationarity"])
     ds, runs, table = merge_runs(cells, paths, th, crit, 256.0)
-    parent = os.path.commonpath([os.path.dirname(os.path.abspath(c)) for c in campaigns])   # paths name their campaign
-    runs.assign(path=[os.path.relpath(p, parent) for p in runs.path]).round(5).to_csv(
+    runs.assign(path=[files[p] for p in runs.path]).round(5).to_csv(
         os.path.join(HERE, "runs.csv"), index=False)
     table.round(5).to_csv(os.path.join(HERE, "viscosity.csv"), index=False)
     flows = flow_table(runs)
@@ -51,8 +76,8 @@ def main(campaigns: list[str]) -> None:
     fig1 = [p for p in paths if "/disordered/" in p and "_F40000_" in p]
     figures.fig_profiles([xr.load_dataset(p) for p in fig1], th.order_psi6, os.path.join(HERE, "fig1_profiles_F40000"))
     s = cfg["figures"]["sections"]
-    section = os.path.join(campaigns[0], "results", "runs", s["start"],
-                           f"phi{s['phi']:.3f}_F{s['study_force']:g}_seed{s['seed']}.nc")
+    section = next(p for p in paths if p.endswith(os.path.join(
+        s["start"], f"phi{s['phi']:.3f}_F{s['study_force']:g}_seed{s['seed']}.nc")))
     figures.fig_sections(xr.load_dataset(section), os.path.join(HERE, "fig2_sections"))
     f = cfg["fits"]
     fits = {"bagnold": fit_bagnold(flows, f["bagnold_max_study_force"]),
