@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import os
 import sys
 
@@ -137,6 +138,9 @@ def export_run(run_file: str, out: str | None) -> int:
     return 0
 
 
+PLATE_VALUES = ("plate_height", "plate_area_fraction", "plate_jitter")
+
+
 def summarise_runs(args) -> int:
     import pandas as pd
     import xarray as xr
@@ -155,10 +159,12 @@ def summarise_runs(args) -> int:
         cell = dict(start=a["start"], phi=a["phi"], force=a["force"], seed=a["seed"])
         plate_area = a["lx"] * a["ly"]
         s, _ = summarise_run(path, cell, th, plate_area=plate_area, ds=ds)
-        tables.append(run_table([s], plate_area).assign(reading=a.get("reading", "")))
+        # the plates as run: a reading's values, or others given beside it
+        plates = {k: a.get(k, math.nan) for k in PLATE_VALUES}
+        tables.append(run_table([s], plate_area).assign(reading=a.get("reading", ""), **plates))
     table = pd.concat(tables, ignore_index=True)
     with pd.option_context("display.width", 250, "display.max_columns", 40):
-        print(table[["path", "reading", *RUN_COLUMNS_SHOWN]].round(4).to_string(index=False))
+        print(table[["path", "reading", *PLATE_VALUES, *RUN_COLUMNS_SHOWN]].round(4).to_string(index=False))
     if args.csv:
         table.round(5).to_csv(args.csv, index=False)
     return 0

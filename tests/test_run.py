@@ -154,6 +154,7 @@ def test_an_arrested_run_stops_early_and_says_why(tmp_path):
     row = pd.read_csv(csv).iloc[0]
     assert row.regime == "jammed" and row.t_transition == pytest.approx(t_arrest, abs=0.011)
     assert row.t_end == pytest.approx(t_end)
+    assert row.plate_height == ds.attrs["plate_height"] and row.plate_area_fraction == ds.attrs["plate_area_fraction"]
     assert main(["run", "--out", str(out), *ARREST, "--t-max", "8"]) == 0
     longer = xr.load_dataset(out)
     assert longer.attrs["t_end"] == t_end
