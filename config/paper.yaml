@@ -2,7 +2,7 @@
 # (0.573-0.619) and beyond it to 0.68 (where the default reading's regimes fall, and where the
 # ordered starts are tried), F over two decades including 4e4 and 1e5, and ordered starts in
 # the dense part. The plates are the reading calibrated against the study's Fig. 1
-# (reports/reproduction); disordered starts that arrest stop early (regimes.arrest_time).
+# (reports/screening_F4e4_t200, reports/reproduction); disordered starts that arrest stop early (regimes.arrest_time).
 # About 1100 runs of up to 8e7 steps: a cluster job (workflow/profiles/slurm).
 grid:
   phi: [0.573, 0.58, 0.587, 0.593, 0.6, 0.608, 0.614, 0.619, 0.63, 0.64, 0.65, 0.66, 0.67, 0.68]
@@ -12,7 +12,7 @@ grid:
     phi: [0.614, 0.619, 0.63, 0.64, 0.65, 0.66, 0.67, 0.68]
     study_force: [1000, 4000, 10000, 40000, 100000]
 engine:
-  reading: dense-h0.475    # the plates (docs/model.md): the reading calibrated against the study's Fig. 1
+  reading: mid-h0.35    # the plates (docs/model.md): the reading calibrated against the study's Fig. 1
   lx: 16
   ly: 16
   lz: 8

@@ -1,16 +1,18 @@
 # The reproduction campaign (reports/reproduction/README.md): the study's box and Fig. 1 cells
-# in the reading that the screening chose (dense-h0.475: at F = 4e4, 0.593 and 0.608 flow and
-# 0.614 arrests, reports/screening_F4e4_t40), at the study's F = 4e4 and 1e5 and two smaller
-# forces, two seeds, and the ordered start where the disordered one arrests (the study's
-# claim g). A flowing run takes about 1 hour per 1000 t on one core here.
+# in the reading the second screening chose (mid-h0.35: at F = 4e4, 2 seeds, t = 200, 0.593
+# flows disordered and stays so, 0.608 flows, 0.614 arrests; reports/screening_F4e4_t200), at
+# the study's F = 4e4 and 1e5 and two smaller forces, two seeds, and the ordered start where
+# the disordered one arrests (the study's claim g). The first campaign, in dense-h0.475, is
+# config/reproduction_dense-h0.475.yaml.
 #
-# It spans sessions. t_max is raised in stages (200, 1000, 2000), each stage one command:
+# It spans sessions. t_max is raised in stages (200, 1000, 2000), each stage one command in
+# the campaign's own directory:
 #     snakemake --cores 2 --configfile config/reproduction.yaml
 # which extends every run from its end state (bit for bit one longer run) and redraws the
 # tables and figures; add the stage's end to snapshot_times at the same time. One run can be
-# taken ahead by asking for its file. Where each run stands: reports/reproduction/runs.csv.
-# The campaign's next grid points: the phi scan below 0.593 (config/reproduction_phi_scan.yaml,
-# its own campaign directory), then seed 3.
+# taken ahead by asking for its file. A flowing run takes about 1 hour per 1000 t on one core.
+# The next grid points: the phi scan below 0.593 (config/reproduction_phi_scan.yaml, its own
+# directory), then seed 3.
 grid:
   phi: [0.593, 0.608, 0.614]
   study_force: [4000, 10000, 40000, 100000]
@@ -19,14 +21,14 @@ grid:
     phi: [0.614]
     study_force: [40000]
 engine:
-  reading: dense-h0.475
+  reading: mid-h0.35
   lx: 16
   ly: 16
   lz: 8
-  t_max: 1000
+  t_max: 200
   sample_every: 0.5
   profile_every: 20.0
-  snapshot_times: [0, 100, 200, 500, 1000]
+  snapshot_times: [0, 100, 200]
   checkpoint_every: 10
 regimes:
   jam_velocity: 0.05
@@ -45,5 +47,5 @@ fits:
   phi_max: 0.7
 figures:
   timeseries: {study_force: 40000, phi: [0.593, 0.608, 0.614]}
-  sections: {phi: 0.608, study_force: 40000, seed: 2, start: disordered}
+  sections: {phi: 0.608, study_force: 40000, seed: 1, start: disordered}
   phi_scan_study_force: 40000

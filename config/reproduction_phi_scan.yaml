@@ -1,8 +1,8 @@
 # The reproduction campaign's phi scan (reports/reproduction/README.md, claims c and d): the
 # study's packing fractions below 0.593 (its range starts at 0.573), where disordered flow at
 # small F gives Bagnold's exponent per phi and, with 0.593 from config/reproduction.yaml, the
-# divergence eta ~ (phi_c(F) - phi)^-b at each force. Same box, reading and analysis as
-# config/reproduction.yaml; one seed first. Run it in its own directory (its results/ apart
+# divergence eta ~ (phi_c(F) - phi)^-b at each force. Same box, reading (mid-h0.35) and
+# analysis as config/reproduction.yaml; one seed first. Run it in its own directory (its results/ apart
 # from the main campaign's), raising t_max in stages like the main campaign:
 #     snakemake --cores 2 --configfile config/reproduction_phi_scan.yaml
 # reports/reproduction/draw.py merges both directories' runs into the report's tables.
@@ -11,7 +11,7 @@ grid:
   study_force: [4000, 10000, 40000, 100000]
   seeds: [1]
 engine:
-  reading: dense-h0.475
+  reading: mid-h0.35
   lx: 16
   ly: 16
   lz: 8

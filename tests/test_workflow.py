@@ -34,7 +34,8 @@ def test_lint_is_clean(workdir):
 
 
 @pytest.mark.parametrize("configfile", ["config/config.yaml", "config/paper.yaml", "config/reproduction.yaml",
-                                        "config/reproduction_phi_scan.yaml", "config/tiny.yaml"])
+                                        "config/reproduction_dense-h0.475.yaml", "config/reproduction_phi_scan.yaml",
+                                        "config/tiny.yaml"])
 def test_dry_run_plans_every_cell(workdir, configfile):
     cfg = yaml.safe_load((workdir / configfile).read_text())
     g = cfg["grid"]
@@ -47,6 +48,12 @@ def test_dry_run_plans_every_cell(workdir, configfile):
     assert counts["simulate"] == expected
     # merge, fit, 8 figures and `all`
     assert counts["merge"] == counts["fit"] == 1 and counts["total"] == expected + 11
+
+
+def test_the_config_schema_knows_every_named_reading():
+    from engine.readings import READINGS
+    schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    assert schema["properties"]["engine"]["properties"]["reading"]["enum"] == list(READINGS)
 
 
 def test_paper_grid_size():

@@ -1,14 +1,15 @@
-"""The reproduction report's tables and figures from the campaign's run files as they stand.
+"""A reproduction report's tables and figures from a campaign's run files as they stand.
 
 Mid-campaign the runs are at different times (a stage is extended run by run), so this draws
 from whatever files there are, with the pipeline's own merge and figure functions and the
-thresholds of config/reproduction.yaml. Once a stage is whole, `snakemake --cores 2
---configfile config/reproduction.yaml` writes the same figures under results/.
+thresholds and figure choices of the campaign's config. Once a stage is whole, `snakemake
+--cores 2 --configfile CONFIG` writes the same figures under results/.
 
-    python reports/reproduction/draw.py CAMPAIGN_DIR [MORE_DIRS]   # e.g. /work/campaign /work/phiscan
+    python reports/reproduction/draw.py CONFIG OUT_DIR CAMPAIGN_DIR [MORE_DIRS]
+    # e.g. config/reproduction_dense-h0.475.yaml reports/reproduction/dense-h0.475 /work/campaign
 
-The first directory is the main campaign (config/reproduction.yaml); others, such as the phi
-scan's (config/reproduction_phi_scan.yaml), add their runs. A run that a stage is extending
+Further directories, such as the phi scan's (config/reproduction_phi_scan.yaml), add their
+runs. A run that a stage is extending
 (its file removed by Snakemake) is read from its checkpoint (`python -m engine from-checkpoint`).
 """
 import glob
@@ -27,7 +28,6 @@ from engine.analysis.regimes import Thresholds
 from engine.analysis.stationarity import Criteria
 from engine.simulation import write_run_from_checkpoint
 
-HERE = os.path.dirname(os.path.abspath(__file__))
 figures.PNG_DPI = 80      # small PNGs for git
 
 
@@ -40,23 +40,23 @@ def run_files(campaign: str, scratch: str) -> dict[str, str]:
     for ck in glob.glob(os.path.join(campaign, "results", "checkpoints", "*", "*.npz")):
         rel = os.path.relpath(ck, os.path.join(campaign, "results", "checkpoints"))[: -len(".npz")] + ".nc"
         if not os.path.exists(os.path.join(campaign, "results", "runs", rel)):
-            out = os.path.join(scratch, os.path.basename(campaign), rel)
-            write_run_from_checkpoint(ck, out)
-            files[out] = name(ck)
+            run_file = os.path.join(scratch, os.path.basename(campaign), rel)
+            write_run_from_checkpoint(ck, run_file)
+            files[run_file] = name(ck)
     return files
 
 
-def main(campaigns: list[str]) -> None:
+def main(config: str, out: str, campaigns: list[str]) -> None:
     with tempfile.TemporaryDirectory() as scratch:
         files = {}
         for c in campaigns:
             files.update(run_files(c, scratch))
-        draw(dict(sorted(files.items(), key=lambda kv: kv[1])))
+        os.makedirs(out, exist_ok=True)
+        draw(yaml.safe_load(open(config)), dict(sorted(files.items(), key=lambda kv: kv[1])), out)
 
 
-def draw(files: dict[str, str]) -> None:
+def draw(cfg: dict, files: dict[str, str], out: str) -> None:
     paths = list(files)
-    cfg = yaml.safe_load(open(os.path.join(HERE, "..", "..", "config", "reproduction.yaml")))
     cells = []
     for path in paths:
         a = xr.open_dataset(path).attrs
@@ -64,35 +64,40 @@ def draw(files: dict[str, str]) -> None:
     th, crit = Thresholds.from_config(cfg["regimes"]), Criteria.from_config(cfg["stationarity"])
     ds, runs, table = merge_runs(cells, paths, th, crit, 256.0)
     runs.assign(path=[files[p] for p in runs.path]).round(5).to_csv(
-        os.path.join(HERE, "runs.csv"), index=False)
-    table.round(5).to_csv(os.path.join(HERE, "viscosity.csv"), index=False)
+        os.path.join(out, "runs.csv"), index=False)
+    table.round(5).to_csv(os.path.join(out, "viscosity.csv"), index=False)
     flows = flow_table(runs)
-    flows.round(5).to_csv(os.path.join(HERE, "flows.csv"), index=False)
+    flows.round(5).to_csv(os.path.join(out, "flows.csv"), index=False)
     ts = cfg["figures"]["timeseries"]
     for force in sorted(set(ds.study_force.values)):
         tag = f"F{force:g}"
-        figures.fig_vshear(ds, force, ts["phi"], os.path.join(HERE, f"fig1_vshear_{tag}"))
-        figures.fig_order(ds, force, ts["phi"], os.path.join(HERE, f"fig1_order_{tag}"))
+        figures.fig_vshear(ds, force, ts["phi"], os.path.join(out, f"fig1_vshear_{tag}"))
+        figures.fig_order(ds, force, ts["phi"], os.path.join(out, f"fig1_order_{tag}"))
     fig1 = [p for p in paths if "/disordered/" in p and "_F40000_" in p]
-    figures.fig_profiles([xr.load_dataset(p) for p in fig1], th.order_psi6, os.path.join(HERE, "fig1_profiles_F40000"))
+    figures.fig_profiles([xr.load_dataset(p) for p in fig1], th.order_psi6, os.path.join(out, "fig1_profiles_F40000"))
     s = cfg["figures"]["sections"]
-    section = next(p for p in paths if p.endswith(os.path.join(
-        s["start"], f"phi{s['phi']:.3f}_F{s['study_force']:g}_seed{s['seed']}.nc")))
-    figures.fig_sections(xr.load_dataset(section), os.path.join(HERE, "fig2_sections"))
+    name = os.path.join(s["start"], f"phi{s['phi']:.3f}_F{s['study_force']:g}_seed{s['seed']}.nc")
+    section = [p for p in paths if p.endswith(name)]
+    if section:
+        figures.fig_sections(xr.load_dataset(section[0]), os.path.join(out, "fig2_sections"))
+    else:
+        print(f"no Fig. 2: the sections' run {name} is not there yet", file=sys.stderr)
     f = cfg["fits"]
     fits = {"bagnold": fit_bagnold(flows, f["bagnold_max_study_force"]),
             "divergence": fit_divergence(flows, f["phi_min"], f["phi_max"]), "ordered": fit_ordered(flows),
             "bagnold_max_study_force": f["bagnold_max_study_force"]}
-    fits_table(fits["bagnold"], fits["divergence"], fits["ordered"]).to_csv(os.path.join(HERE, "fits.csv"), index=False)
-    figures.fig_eta_force(flows, fits, os.path.join(HERE, "fig3_eta_force"))
-    figures.fig_collapse(flows, fits["divergence"], os.path.join(HERE, "fig4_collapse"))
-    figures.fig_eta_sk_phi(table, 100000, os.path.join(HERE, "fig5_eta_sk_phi_F100000"))
-    figures.fig_flow_diagram(table, fits["divergence"], os.path.join(HERE, "fig5_flow_diagram"))
-    for pdf in glob.glob(os.path.join(HERE, "*.pdf")):     # the PNGs are the report's; PDFs stay out of git
+    fits_table(fits["bagnold"], fits["divergence"], fits["ordered"]).to_csv(os.path.join(out, "fits.csv"), index=False)
+    figures.fig_eta_force(flows, fits, os.path.join(out, "fig3_eta_force"))
+    figures.fig_collapse(flows, fits["divergence"], os.path.join(out, "fig4_collapse"))
+    figures.fig_eta_sk_phi(table, 100000, os.path.join(out, "fig5_eta_sk_phi_F100000"))
+    figures.fig_flow_diagram(table, fits["divergence"], os.path.join(out, "fig5_flow_diagram"))
+    for pdf in glob.glob(os.path.join(out, "*.pdf")):     # the PNGs are the report's; PDFs stay out of git
         os.remove(pdf)
     with pd.option_context("display.width", 250, "display.max_columns", 30):
         print(runs[RUN_COLUMNS_SHOWN].round(3).to_string(index=False))
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    if len(sys.argv) < 4:
+        sys.exit(__doc__)
+    main(sys.argv[1], sys.argv[2], sys.argv[3:])
