@@ -94,7 +94,8 @@ def build_parser() -> argparse.ArgumentParser:
     summ = sub.add_parser("summarise", help="one line per run file: regime, time reached, ordering time, "
                                             "v_shear before and after, order, layering (as the sweep's merge)",
                           formatter_class=_DefaultsFormatter)
-    summ.add_argument("run_files", nargs="+", metavar="RUN.nc")
+    summ.add_argument("run_files", nargs="+", metavar="RUN.nc",
+                      help="run files; a checkpoint (.npz) is read as the run where it stands (from-checkpoint)")
     summ.add_argument("--order-psi6", type=float, default=0.65, help="ordered: psi6 above this (regimes.order_psi6)")
     summ.add_argument("--smooth", type=int, default=20, help="samples in psi6's running mean (regimes.smooth)")
     summ.add_argument("--jam-velocity", type=float, default=0.05, help="jammed: |v_shear| below this [d/t]")
@@ -141,6 +142,19 @@ def export_run(run_file: str, out: str | None) -> int:
 PLATE_VALUES = ("plate_height", "plate_area_fraction", "plate_jitter")
 
 
+def _run_or_checkpoint(path: str):
+    """The run file at `path`, or the run as it stands in the checkpoint at `path` (.npz)."""
+    import tempfile
+
+    import xarray as xr
+    if not path.endswith(".npz"):
+        return xr.load_dataset(path)
+    from .simulation import write_run_from_checkpoint
+    with tempfile.TemporaryDirectory() as tmp:
+        write_run_from_checkpoint(path, os.path.join(tmp, "run.nc"))
+        return xr.load_dataset(os.path.join(tmp, "run.nc"))
+
+
 def summarise_runs(args) -> int:
     import pandas as pd
     import xarray as xr
@@ -151,8 +165,8 @@ def summarise_runs(args) -> int:
     tables = []
     for path in args.run_files:
         try:
-            ds = xr.load_dataset(path)
-        except (OSError, ValueError) as e:
+            ds = _run_or_checkpoint(path)
+        except (OSError, ValueError, KeyError) as e:
             print(f"error: cannot read {path}: {e}", file=sys.stderr)
             return 2
         a = ds.attrs

@@ -266,3 +266,8 @@ def test_a_run_file_from_its_checkpoint_is_the_run_file_at_that_time(tmp_path):
     assert peek.attrs["t_max"] == pytest.approx(0.2) and peek.attrs["stop_reason"] == "checkpoint"
     assert own.attrs["stop_reason"] == "t_max"
     assert main(["from-checkpoint", str(tmp_path / "own.nc"), "--out", str(tmp_path / "x.nc")]) == 2
+    # summarise reads a checkpoint as the run where it stands
+    for name, source in [("own.csv", tmp_path / "own.nc"), ("ck.csv", ck)]:
+        assert main(["summarise", str(source), "--csv", str(tmp_path / name)]) == 0
+    own_row, ck_row = (pd.read_csv(tmp_path / n).iloc[0] for n in ("own.csv", "ck.csv"))
+    assert ck_row.t_end == own_row.t_end and ck_row.v_shear_mean == own_row.v_shear_mean
