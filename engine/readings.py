@@ -19,12 +19,12 @@ READINGS = {
     # dense plates 0.05 d further in: at F = 4e4 (2 seeds, t = 40) 0.593 flowed, 0.608 arrested in
     # one seed of two, 0.614 in both
     "dense-h0.45": dict(plate_height=-0.45, plate_area_fraction=1.5, plate_jitter=0.25, plate_mass=300.0),
-    # plates half as dense again as `default` (a_p = 1.0) and 0.15 d further in: at F = 4e4 (2 seeds,
+    # plates denser than `default` (a_p = 1.0 against 0.6) and 0.15 d further in: at F = 4e4 (2 seeds,
     # t = 200) 0.593 flows disordered, 0.608 flows (v ~ 7) and 0.614 arrests, with no ordering at
     # 0.593 where the a_p = 1.5 readings order (reports/screening_F4e4_t200)
     "mid-h0.35": dict(plate_height=-0.35, plate_area_fraction=1.0, plate_jitter=0.25, plate_mass=300.0),
     # dense plates, rougher (heights jittered by 0.4 d): at F = 4e4 (2 seeds, t = 200) 0.593 flows
-    # disordered, 0.608 flows slowly (v ~ 4-5), 0.614 arrests; layering in flow a fifth of the others'
+    # disordered, 0.608 flows slowly (v ~ 4-5), 0.614 arrests; layering in flow 3-6 times weaker
     "dense-rough": dict(plate_height=-0.5, plate_area_fraction=1.5, plate_jitter=0.4, plate_mass=300.0),
     # the text taken literally: beads centred at h = 1/2, 300 beads of mass m per 16 x 16 plate
     # (a_p = 300 (pi/4) / 256); random packs jam near phi = 0.50-0.55 there
