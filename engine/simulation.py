@@ -161,9 +161,7 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     # command writes the output from it; and a longer t_max continues from it
     save_checkpoint(checkpoint, p, model, state, rec, start, wall_time=rec.wall_time)
     discard_previous_checkpoint(checkpoint)
-    stop = {"status": "overlap_exceeded" if overlap else "ok", "message": overlap,
-            "stop_reason": "overlap_limit" if overlap else "arrested" if t_arrest is not None else "t_max",
-            "t_arrest": t_arrest if t_arrest is not None else float("nan")}
+    stop = _stop_record(overlap, t_arrest, otherwise="t_max")
     write_run(out, p, model, state, rec, start, steps_per_second=speed, stop=stop)
     if overlap:
         say(f"stopped: {overlap}")
@@ -173,6 +171,13 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     say(f"wrote {out}: {steps_done} steps in {elapsed:.1f} s ({speed:.0f} steps/s, "
         f"{speed * p.n_grains:.3g} grain-steps/s), final v_shear = {state.plate[V_PLATE]:.4g}")
     return stop
+
+
+def _stop_record(overlap: str, t_arrest: float | None, otherwise: str) -> dict:
+    """How a run's record ends, for its file: past the overlap limit, arrested, or `otherwise`."""
+    return {"status": "overlap_exceeded" if overlap else "ok", "message": overlap,
+            "stop_reason": "overlap_limit" if overlap else "arrested" if t_arrest is not None else otherwise,
+            "t_arrest": t_arrest if t_arrest is not None else float("nan")}
 
 
 def write_run_from_checkpoint(checkpoint: str, out: str) -> dict:
@@ -186,9 +191,7 @@ def write_run_from_checkpoint(checkpoint: str, out: str) -> dict:
     p = Params.from_dict({**saved, "t_max": t, "snapshot_times": tuple(rec.snapshot_time)}).validate()
     t_arrest = arrested_since(p, rec, state.n_grains)
     overlap = overlap_exceeded(p, rec)
-    stop = {"status": "overlap_exceeded" if overlap else "ok", "message": overlap,
-            "stop_reason": "overlap_limit" if overlap else "arrested" if t_arrest is not None else "checkpoint",
-            "t_arrest": t_arrest if t_arrest is not None else float("nan")}
+    stop = _stop_record(overlap, t_arrest, otherwise="checkpoint")
     write_run(out, p, Model.from_params(p, plates), state, rec, start, steps_per_second=float("nan"), stop=stop)
     return {"t": t, "stop_reason": stop["stop_reason"]}
 

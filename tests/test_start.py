@@ -95,3 +95,20 @@ def test_ordered_start_in_the_studys_box_is_a_crystal_with_few_vacancies():
     assert len(sites) == p.n_grains == 2402 and np.unique(sites[:, 2]).size == 9
     _, state, _ = initial_state(p)
     assert mean_psi6(state.position, p.lx, p.ly) > 0.9
+
+
+def test_docs_model_md_lists_every_reading_with_its_values():
+    """docs/model.md's table of readings: every named reading, with h, a_p, jitter and M as
+    engine/readings.py has them."""
+    import re
+    from fractions import Fraction
+
+    from conftest import ROOT
+    from engine.readings import READINGS
+    rows = {m[0]: m[1:] for m in re.findall(r"^  \| `([\w.-]+)` \| ([^|]+) \| ([^|]+) \| ([^|]+) \| ([^|]+) \|",
+                                             (ROOT / "docs" / "model.md").read_text(), re.M)}
+    assert list(rows) == list(READINGS)
+    for name, values in READINGS.items():
+        h, a_p, jitter, mass = (float(Fraction(v.strip())) for v in rows[name])
+        assert h == values["plate_height"] and jitter == values["plate_jitter"] and mass == values["plate_mass"]
+        assert a_p == pytest.approx(values["plate_area_fraction"], abs=5e-4), name

@@ -150,6 +150,14 @@ def fit_divergence(cells: pd.DataFrame, phi_min: float, phi_max: float) -> dict:
             "chi2": chi2, "dof": dof}
 
 
+def fit_all(flows: pd.DataFrame, fits: dict) -> dict:
+    """Every fit over the flows table, with the config's `fits` section (fits.json)."""
+    return {"bagnold": fit_bagnold(flows, fits["bagnold_max_study_force"]),
+            "bagnold_max_study_force": fits["bagnold_max_study_force"],
+            "divergence": fit_divergence(flows, fits["phi_min"], fits["phi_max"]),
+            "ordered": fit_ordered(flows)}
+
+
 def _left_out_text(d: dict) -> str:
     return ", ".join(f"{n} {why}" for why, n in sorted(d.get("left_out", {}).items())) or "none"
 

@@ -239,23 +239,27 @@ def _flow_numbers(same: pd.DataFrame) -> dict:
                                    if not r.stationary)}
 
 
-def _cell_keys(g: pd.DataFrame, start, phi, force) -> dict:
-    return {"start": start, "phi": phi, "force": force, "stress": g.stress.iloc[0], "study_force": g.study_force.iloc[0]}
+def _cells(runs: pd.DataFrame):
+    """Per (start, phi, F) cell: its keys (with the stress and the study's force), its runs,
+    and those of them that are ok."""
+    for (start, phi, force), g in runs.groupby(["start", "phi", "force"], sort=True):
+        keys = {"start": start, "phi": phi, "force": force, "stress": g.stress.iloc[0],
+                "study_force": g.study_force.iloc[0]}
+        yield keys, g, g[g.status == "ok"]
 
 
 def cell_table(runs: pd.DataFrame) -> pd.DataFrame:
     """One row per (start, phi, F) cell: its regime (regimes.cell_regime) and eta over the runs
     of that regime (viscosity.csv, the flow diagram's table)."""
     rows = []
-    for (start, phi, force), g in runs.groupby(["start", "phi", "force"], sort=True):
-        ok = g[g.status == "ok"]
+    for keys, g, ok in _cells(runs):
         regime = cell_regime(list(ok.regime)) if len(ok) else "failed"
         same = ok[(ok.regime == regime) & (regime != JAMMED)]
         mean = lambda col: float(ok[col].mean()) if len(ok) and ok[col].notna().any() else math.nan
         numbers = _flow_numbers(same)
         transient = numbers.pop("transient")
         rows.append({
-            **_cell_keys(g, start, phi, force),
+            **keys,
             "n_runs": len(g), "n_ok": len(ok), "regime": regime,
             "n_disordered": int((ok.regime == "disordered").sum()), "n_ordered": int((ok.regime == "ordered").sum()),
             "n_jammed": int((ok.regime == "jammed").sum()),
@@ -277,14 +281,13 @@ def flow_table(runs: pd.DataFrame) -> pd.DataFrame:
     ordered flow has a row for each, so each branch's fit keeps its runs whatever the
     cell's majority is. n_ok counts the branch's runs, n_cell the cell's."""
     rows = []
-    for (start, phi, force), g in runs.groupby(["start", "phi", "force"], sort=True):
-        ok = g[g.status == "ok"]
+    for keys, _, ok in _cells(runs):
         for regime in (DISORDERED, ORDERED):
             same = ok[ok.regime == regime]
             if not len(same):
                 continue
             mean = lambda col: float(same[col].mean()) if same[col].notna().any() else math.nan
-            rows.append({**_cell_keys(g, start, phi, force), "regime": regime, "n_ok": len(same), "n_cell": len(ok),
+            rows.append({**keys, "regime": regime, "n_ok": len(same), "n_cell": len(ok),
                          "seeds": " ".join(str(s) for s in same.seed), **_flow_numbers(same),
                          "t_end_max": float(same.t_end.max()), "t_transition_mean": mean("t_transition"),
                          "psi6_after": mean("psi6_after"), "S_k_after": mean("S_k_after"),

@@ -22,7 +22,7 @@ import xarray as xr
 import yaml
 
 from engine.analysis import figures
-from engine.analysis.fits import fit_bagnold, fit_divergence, fit_ordered, fits_table
+from engine.analysis.fits import fit_all, fits_table
 from engine.analysis.merge import RUN_COLUMNS_SHOWN, flow_table, merge_runs
 from engine.analysis.regimes import Thresholds
 from engine.analysis.stationarity import Criteria
@@ -82,10 +82,7 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
         figures.fig_sections(xr.load_dataset(section[0]), os.path.join(out, "fig2_sections"))
     else:
         print(f"no Fig. 2: the sections' run {name} is not there yet", file=sys.stderr)
-    f = cfg["fits"]
-    fits = {"bagnold": fit_bagnold(flows, f["bagnold_max_study_force"]),
-            "divergence": fit_divergence(flows, f["phi_min"], f["phi_max"]), "ordered": fit_ordered(flows),
-            "bagnold_max_study_force": f["bagnold_max_study_force"]}
+    fits = fit_all(flows, cfg["fits"])
     fits_table(fits["bagnold"], fits["divergence"], fits["ordered"]).to_csv(os.path.join(out, "fits.csv"), index=False)
     figures.fig_eta_force(flows, fits, os.path.join(out, "fig3_eta_force"))
     figures.fig_collapse(flows, fits["divergence"], os.path.join(out, "fig4_collapse"))

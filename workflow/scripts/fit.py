@@ -5,19 +5,14 @@ import sys
 
 import pandas as pd
 
-from engine.analysis.fits import fit_bagnold, fit_divergence, fit_ordered, fits_table
+from engine.analysis.fits import fit_all, fits_table
 
 
 def main(flow_table, fits, out_json, out_table):
-    cells = pd.read_csv(flow_table)
-    bagnold = fit_bagnold(cells, fits["bagnold_max_study_force"])
-    divergence = fit_divergence(cells, fits["phi_min"], fits["phi_max"])
-    ordered = fit_ordered(cells)
-    result = {"bagnold": bagnold, "bagnold_max_study_force": fits["bagnold_max_study_force"],
-              "divergence": divergence, "ordered": ordered}
+    result = fit_all(pd.read_csv(flow_table), fits)
     with open(out_json, "w") as fh:
         json.dump(result, fh, indent=2)
-    table = fits_table(bagnold, divergence, ordered)
+    table = fits_table(result["bagnold"], result["divergence"], result["ordered"])
     table.to_csv(out_table, index=False)
     print(table.to_string(), file=sys.stderr)
 
