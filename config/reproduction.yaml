@@ -5,12 +5,14 @@
 # the disordered one arrests (the study's claim g). The first campaign, in dense-h0.475, is
 # config/reproduction_dense-h0.475.yaml.
 #
-# It spans sessions. t_max is raised in stages (200, 1000, 2000), each stage one command in
+# It spans sessions. t_max is raised in stages (100, 200, 1000, 2000), each stage one command in
 # the campaign's own directory:
 #     snakemake --cores 2 --configfile config/reproduction.yaml
 # which extends every run from its end state (bit for bit one longer run) and redraws the
 # tables and figures; add the stage's end to snapshot_times at the same time. One run can be
-# taken ahead by asking for its file. A flowing run takes about 1 hour per 1000 t on one core.
+# taken ahead by asking for its file. A flowing run takes 3-20 min per 100 t on one core of
+# this project's machine (1.6-3.2 s per t in the third session, 11.6 s in the fourth). The campaign's
+# state goes from one session's machine to the next through reports/reproduction/state.py.
 # The next grid points: the phi scan below 0.593 (config/reproduction_phi_scan.yaml, its own
 # directory), then seed 3.
 grid:
@@ -25,10 +27,10 @@ engine:
   lx: 16
   ly: 16
   lz: 8
-  t_max: 200
+  t_max: 100
   sample_every: 0.5
   profile_every: 20.0
-  snapshot_times: [0, 100, 200]
+  snapshot_times: [0, 100]
   checkpoint_every: 10
 regimes:
   jam_velocity: 0.05

@@ -107,3 +107,34 @@ def test_a_checkpoint_from_before_a_parameter_was_added_resumes_with_its_default
         warnings.simplefilter("error", CheckpointWarning)
         res = _run(out, 0.3)
     _assert_same_data(res, reference)
+
+
+def _campaign_state_tool():
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).parents[1] / "reports" / "reproduction" / "state.py"
+    spec = importlib.util.spec_from_file_location("campaign_state", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_a_run_carried_to_another_machine_by_its_state_goes_on_as_one_run(tmp_path, reference):
+    """reports/reproduction/state.py: a campaign's checkpoints saved (compressed) into a state
+    directory and restored into a fresh copy extend there as one uninterrupted run; a restore
+    never puts an earlier checkpoint over a later one."""
+    state = _campaign_state_tool()
+    old, kept, new = tmp_path / "old", tmp_path / "state", tmp_path / "new"
+    rel = "results/checkpoints/disordered/run.npz"
+    (old / "results" / "checkpoints" / "disordered").mkdir(parents=True)
+    assert main(["run", "--out", str(old / "run.nc"), *BOX, "--force", "2e3", "--t-max", "0.2",
+                 "--checkpoint", str(old / rel)]) == 0
+    state.main(["save", str(old), str(kept)])
+    assert state.compressed(kept / rel) and state.step(kept / rel) == state.step(old / rel)
+    state.main(["restore", str(kept), str(new)])
+    assert main(["run", "--out", str(new / "run.nc"), *BOX, "--force", "2e3", "--t-max", "0.3",
+                 "--checkpoint", str(new / rel)]) == 0
+    _assert_same_data(xr.load_dataset(new / "run.nc"), reference)
+    later = state.step(new / rel)
+    state.main(["restore", str(kept), str(new)])
+    assert state.step(new / rel) == later > state.step(kept / rel)

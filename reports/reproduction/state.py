@@ -1,0 +1,76 @@
+"""Carry a campaign's runs from one session's machine to the next.
+
+A campaign outlives the machine it runs on: a session's working directories are gone at the
+next. What a campaign needs to go on is each run's end state, its last checkpoint (which also
+holds the run's whole record, so the run file can be written from it): `save` copies those into
+a directory kept in git, `restore` copies them into a fresh working copy, where the campaign's
+`snakemake` command then writes every run file again and extends each run from where it stood.
+
+    python reports/reproduction/state.py save CAMPAIGN_DIR STATE_DIR
+    python reports/reproduction/state.py restore STATE_DIR CAMPAIGN_DIR
+
+Both sides keep the pipeline's layout (results/checkpoints/START/NAME.npz), so draw.py reads
+a state directory as it reads a campaign. A checkpoint is copied only over one at an earlier
+time: progress is never overwritten. Checkpoints are stored compressed (np.savez_compressed,
+about 0.65 MB a run in the study's box).
+"""
+import glob
+import os
+import shutil
+import sys
+import zipfile
+
+import numpy as np
+
+CHECKPOINTS = os.path.join("results", "checkpoints")
+
+
+def checkpoints(root: str) -> dict[str, str]:
+    """{START/NAME.npz: path} of the end-state checkpoints under `root` (not the .prev ones)."""
+    paths = glob.glob(os.path.join(root, CHECKPOINTS, "*", "*.npz"))
+    return {os.path.relpath(p, os.path.join(root, CHECKPOINTS)): p for p in sorted(paths)}
+
+
+def step(path: str) -> int:
+    with np.load(path) as z:
+        return int(z["state.step"])
+
+
+def compressed(path: str) -> bool:
+    with zipfile.ZipFile(path) as z:
+        return all(info.compress_type != zipfile.ZIP_STORED for info in z.infolist())
+
+
+def copy(src: str, dst: str) -> None:
+    """Copy a checkpoint, compressed, through a temporary name."""
+    os.makedirs(os.path.dirname(dst), exist_ok=True)
+    tmp = dst + ".tmp"
+    if compressed(src):
+        shutil.copyfile(src, tmp)
+    else:
+        with np.load(src) as z, open(tmp, "wb") as fh:
+            np.savez_compressed(fh, **{k: z[k] for k in z.files})
+    os.replace(tmp, dst)
+
+
+def carry(src_root: str, dst_root: str) -> None:
+    for rel, src in checkpoints(src_root).items():
+        dst = os.path.join(dst_root, CHECKPOINTS, rel)
+        if os.path.exists(dst) and step(dst) >= step(src):
+            print(f"kept      {rel}: there already at step {step(dst)} (here {step(src)})")
+            continue
+        copy(src, dst)
+        print(f"copied    {rel}: step {step(src)}")
+
+
+def main(argv: list[str]) -> None:
+    if len(argv) != 3 or argv[0] not in ("save", "restore"):
+        sys.exit(__doc__)
+    action, src, dst = argv
+    if not checkpoints(src):
+        sys.exit(f"no checkpoints under {os.path.join(src, CHECKPOINTS)}")
+    carry(src, dst)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
