@@ -117,9 +117,14 @@ def contact_stats(position, bead_position, gg_start, gg_j, gb_start, gb_b, lx, l
     return worst, n_gg, n_gb, n_gw
 
 
+def translational_kinetic_energy(velocity, mass):
+    """Translational kinetic energy of the grains, m d^2 / t^2."""
+    return 0.5 * mass * float(np.sum(velocity ** 2))
+
+
 def kinetic_energy(velocity, omega, mass, inertia):
     """Translational plus rotational kinetic energy of the grains, m d^2 / t^2."""
-    return 0.5 * mass * float(np.sum(velocity ** 2)) + 0.5 * inertia * float(np.sum(omega ** 2))
+    return translational_kinetic_energy(velocity, mass) + 0.5 * inertia * float(np.sum(omega ** 2))
 
 
 @njit(cache=True)

@@ -205,6 +205,9 @@ def read_checkpoint(path: str):
         plates = Plates(bottom=z["plates.bottom"], top_base=z["plates.top_base"])
         rec = Record()
         rec.series = {k[len("series."):]: list(z[k]) for k in z.files if k.startswith("series.")}
+        n = len(rec.series["time"])
+        for name in SERIES:     # a series added since the checkpoint was saved: unknown (NaN) until now
+            rec.series.setdefault(name, [float("nan")] * n)
         rec.profile_time = list(z["profile_time"])
         rec.profile_density = list(z["profile_density"])
         rec.profile_vx = list(z["profile_vx"])

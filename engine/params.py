@@ -62,7 +62,7 @@ class Params:
     checkpoint_every: float = field(default=0.0, metadata={"unit": "t", "help": "simulated time between checkpoints (0: none; the end state is kept in any case)"})
     arrest_time: float = field(default=0.0, metadata={"unit": "t", "help": "end the run once the plate and grains have been arrested this long (0: never; F > 0 only)"})
     arrest_velocity: float = field(default=0.05, metadata={"unit": "d / t", "help": "arrested: |v_shear| below this (the regime classifier's jam_velocity)"})
-    arrest_kinetic_energy: float = field(default=1e-3, metadata={"unit": "m d^2 / t^2", "help": "arrested: grains' kinetic energy per grain below this"})
+    arrest_kinetic_energy: float = field(default=1e-3, metadata={"unit": "m d^2 / t^2", "help": "arrested: grains' translational kinetic energy per grain below this"})
     threads: int = field(default=1, metadata={"unit": "1", "help": "Numba threads"})
 
     # ----- derived quantities -------------------------------------------------

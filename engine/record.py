@@ -14,6 +14,7 @@ SERIES = {  # name: (unit, long name)
     "kz_peak": ("1 / d", "k_z of S_peak"),
     "psi6": ("1", "mean |psi6| of grains over their in-layer neighbours"),
     "kinetic_energy": ("m d^2 / t^2", "grains' translational + rotational kinetic energy"),
+    "translational_kinetic_energy": ("m d^2 / t^2", "grains' translational kinetic energy (the arrest test's)"),
     "max_overlap": ("d", "largest overlap of any contact (grain, bead or wall)"),
     "contact_number": ("1", "mean contacts per grain, (2 N_gg + N_gb + N_gw) / N"),
 }

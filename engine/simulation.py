@@ -8,7 +8,7 @@ import numba
 import numpy as np
 
 from .integrate import advance
-from .observables import (accumulate_profiles, contact_stats, kinetic_energy, mean_psi6,
+from .observables import (accumulate_profiles, contact_stats, kinetic_energy, mean_psi6, translational_kinetic_energy,
                           structure_factor)
 from .output import discard_previous_checkpoint, load_checkpoint, read_checkpoint, save_checkpoint, write_run
 from .params import Params
@@ -38,6 +38,7 @@ def sample(model: Model, state: State, rec: Record, t: float) -> None:
         "kz_peak": KZ_SCAN[m],
         "psi6": mean_psi6(s.position, model.lx, model.ly),
         "kinetic_energy": kinetic_energy(s.velocity, s.omega, model.mass, model.inertia),
+        "translational_kinetic_energy": translational_kinetic_energy(s.velocity, model.mass),
         "max_overlap": worst,
         "contact_number": (2 * n_gg + n_gb + n_gw) / s.n_grains,
     }
@@ -74,15 +75,18 @@ def _progress(p: Params, quiet: bool, initial: float):
 
 def arrested_since(p: Params, rec: Record, n_grains: int) -> float | None:
     """The time from which the run has been arrested, if for at least p.arrest_time: every
-    sample since then has |v_shear| < arrest_velocity and the grains' kinetic energy per
-    grain below arrest_kinetic_energy, and some sample before it did not (a plate that has
-    not yet moved, still accelerating from rest, is not arrested). None if not, if early
-    stopping is off, or at F = 0 (nothing to be arrested from). Read from the record alone,
-    so that a resumed or extended run stops where an uninterrupted one does."""
+    sample since then has |v_shear| < arrest_velocity and the grains' translational kinetic
+    energy per grain below arrest_kinetic_energy, and some sample before it did not (a plate
+    that has not yet moved, still accelerating from rest, is not arrested). Translational
+    only: a grain spinning in place is not flow (one spun for 100 t in a hole of a sparse
+    plate, |omega| ~ 8, and kept a jammed run going). None if not, if early stopping is off,
+    or at F = 0 (nothing to be arrested from). Read from the record alone, so that a resumed
+    or extended run stops where an uninterrupted one does."""
     if p.arrest_time <= 0 or p.force <= 0:
         return None
     v = np.abs(np.asarray(rec.series["v_shear"]))
-    ke = np.asarray(rec.series["kinetic_energy"])
+    ke = np.asarray(rec.series["translational_kinetic_energy"])
+    ke = np.where(np.isnan(ke), rec.series["kinetic_energy"], ke)  # samples from before it was recorded
     moving = np.nonzero((v >= p.arrest_velocity) | (ke >= p.arrest_kinetic_energy * n_grains))[0]
     if len(moving) == 0:
         return None

@@ -109,6 +109,22 @@ def test_a_checkpoint_from_before_a_parameter_was_added_resumes_with_its_default
     _assert_same_data(res, reference)
 
 
+def test_a_checkpoint_from_before_a_series_was_added_resumes_with_it_unknown_until_then(tmp_path, reference):
+    """A checkpoint without a series added since (translational_kinetic_energy, added
+    2026-12-16) resumes: that series is NaN up to the checkpoint and recorded after it;
+    every other series is the uninterrupted run's."""
+    out, ckpt = tmp_path / "run.nc", tmp_path / "run.nc.checkpoint.npz"
+    _run(out, 0.2)
+    with np.load(ckpt) as z:
+        arrays = {k: z[k] for k in z.files if k != "series.translational_kinetic_energy"}
+    np.savez(ckpt, **arrays)
+    res = _run(out, 0.3)
+    new = "translational_kinetic_energy"
+    before = res.time.values <= 0.2 + 1e-9
+    assert np.isnan(res[new].values[before]).all()
+    np.testing.assert_array_equal(res[new].values[~before], reference[new].values[~before])
+    _assert_same_data(res.drop_vars(new), reference.drop_vars(new))
+
 def _campaign_state_tool():
     import importlib.util
     from pathlib import Path

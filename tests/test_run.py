@@ -148,7 +148,8 @@ def test_an_arrested_run_stops_early_and_says_why(tmp_path):
     assert ds.time.values[-1] == pytest.approx(t_end) and ds.v_shear.max() > 0.05
     quiet = ds.time >= t_arrest
     assert (np.abs(ds.v_shear[quiet]) < 0.05).all()
-    assert (ds.kinetic_energy[quiet] < 1e-3 * ds.attrs["n_grains"]).all()
+    assert (ds.translational_kinetic_energy[quiet] < 1e-3 * ds.attrs["n_grains"]).all()
+    assert (ds.translational_kinetic_energy <= ds.kinetic_energy).all()
     csv = tmp_path / "summary.csv"
     assert main(["summarise", str(out), "--csv", str(csv)]) == 0
     row = pd.read_csv(csv).iloc[0]
@@ -159,6 +160,30 @@ def test_an_arrested_run_stops_early_and_says_why(tmp_path):
     longer = xr.load_dataset(out)
     assert longer.attrs["t_end"] == t_end
     np.testing.assert_array_equal(longer.v_shear.values, ds.v_shear.values)
+
+
+def test_a_grain_spinning_in_place_does_not_keep_an_arrested_run_going():
+    """The arrest test reads the grains' translational kinetic energy: a jammed pack with one
+    grain spinning in a cage (rotational energy above the bar) is arrested; samples from
+    before the translational part was recorded (NaN) are judged by the whole energy."""
+    from engine.params import Params
+    from engine.record import Record
+    from engine.simulation import arrested_since
+    p = Params(force=50.0, arrest_time=1.0, sample_every=0.5, arrest_kinetic_energy=1e-3)
+    n, t = 100, np.arange(0.0, 5.01, 0.5)                     # 11 samples, the plate stops at t = 1
+    moved = t < 1.0
+    rec = Record()
+    rec.series["time"] = list(t)
+    rec.series["v_shear"] = list(np.where(moved, 2.0, 1e-3))
+    rec.series["translational_kinetic_energy"] = list(np.where(moved, 5.0, 1e-5 * n))
+    rec.series["kinetic_energy"] = list(np.where(moved, 6.0, 1e-2 * n))     # the spinning grain
+    assert arrested_since(p, rec, n) == 1.0
+    known = rec.series["translational_kinetic_energy"]
+    unknown_until = lambda k: [float("nan")] * k + known[k:]
+    rec.series["translational_kinetic_energy"] = unknown_until(9)
+    assert arrested_since(p, rec, n) is None                  # known quiet from t = 4.5 only: not 1 t yet
+    rec.series["translational_kinetic_energy"] = unknown_until(6)
+    assert arrested_since(p, rec, n) == 3.0
 
 
 def test_a_plate_that_never_moved_is_not_arrested(tmp_path):

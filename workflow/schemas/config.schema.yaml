@@ -94,8 +94,8 @@ properties:
     additionalProperties: false
     properties:
       jam_velocity: {type: number, exclusiveMinimum: 0, default: 0.05, description: "below this final mean |v_shear| [d/t] a run is jammed; also the engine's arrest velocity"}
-      arrest_time: {type: number, minimum: 0, default: 5, description: "the engine ends a run once the plate has stayed below jam_velocity and the grains' kinetic energy per grain below arrest_kinetic_energy this long [t] (0: never); such a run is jammed"}
-      arrest_kinetic_energy: {type: number, exclusiveMinimum: 0, default: 0.001, description: "kinetic energy per grain below which the grains count as arrested [m d^2 / t^2]"}
+      arrest_time: {type: number, minimum: 0, default: 5, description: "the engine ends a run once the plate has stayed below jam_velocity and the grains' translational kinetic energy per grain below arrest_kinetic_energy this long [t] (0: never); such a run is jammed"}
+      arrest_kinetic_energy: {type: number, exclusiveMinimum: 0, default: 0.001, description: "translational kinetic energy per grain below which the grains count as arrested (a grain spinning in place is not flow) [m d^2 / t^2]"}
       order_psi6: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.7, description: "above this (running mean) psi6 a run is ordered"}
       final_window: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "stationary window: this final fraction of the run"}
       smooth: {type: integer, minimum: 1, default: 5, description: "samples in psi6's running mean"}
