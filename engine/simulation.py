@@ -8,8 +8,8 @@ import numba
 import numpy as np
 
 from .integrate import advance
-from .observables import (accumulate_profiles, contact_stats, kinetic_energy, mean_psi6, translational_kinetic_energy,
-                          structure_factor)
+from .observables import (accumulate_profiles, contact_stats, kinetic_energy, mean_psi6, structure_factor,
+                          translational_kinetic_energy)
 from .output import discard_previous_checkpoint, load_checkpoint, read_checkpoint, save_checkpoint, write_run
 from .params import Params
 from .record import Record
