@@ -125,6 +125,7 @@ def test_a_checkpoint_from_before_a_series_was_added_resumes_with_it_unknown_unt
     np.testing.assert_array_equal(res[new].values[~before], reference[new].values[~before])
     _assert_same_data(res.drop_vars(new), reference.drop_vars(new))
 
+
 def _campaign_state_tool():
     import importlib.util
     from pathlib import Path

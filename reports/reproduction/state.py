@@ -56,17 +56,19 @@ def copy(src: str, dst: str) -> None:
 def carry(src_root: str, dst_root: str) -> None:
     for rel, src in checkpoints(src_root).items():
         dst = os.path.join(dst_root, CHECKPOINTS, rel)
-        if os.path.exists(dst) and step(dst) >= step(src):
-            print(f"kept      {rel}: there already at step {step(dst)} (here {step(src)})")
+        here = step(src)
+        there = step(dst) if os.path.exists(dst) else None
+        if there is not None and there >= here:
+            print(f"kept      {rel}: there already at step {there} (here {here})")
             continue
         copy(src, dst)
-        print(f"copied    {rel}: step {step(src)}")
+        print(f"copied    {rel}: step {here}")
 
 
 def main(argv: list[str]) -> None:
     if len(argv) != 3 or argv[0] not in ("save", "restore"):
         sys.exit(__doc__)
-    action, src, dst = argv
+    _, src, dst = argv      # save and restore are the same copy, named for its direction
     if not checkpoints(src):
         sys.exit(f"no checkpoints under {os.path.join(src, CHECKPOINTS)}")
     carry(src, dst)
