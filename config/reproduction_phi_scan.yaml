@@ -3,7 +3,8 @@
 # small F gives Bagnold's exponent per phi and, with 0.593 from config/reproduction.yaml, the
 # divergence eta ~ (phi_c(F) - phi)^-b at each force. Same box, reading (mid-h0.35) and
 # analysis as config/reproduction.yaml; one seed first. Run it in its own directory (its results/ apart
-# from the main campaign's), raising t_max in stages like the main campaign:
+# from the main campaign's), raising t_max in stages like the main campaign (100, 200, 1000), its
+# state kept in reports/reproduction/mid-h0.35/phi_scan_state (reports/reproduction/state.py):
 #     snakemake --cores 2 --configfile config/reproduction_phi_scan.yaml
 # reports/reproduction/draw.py merges both directories' runs into the report's tables.
 grid:
@@ -15,10 +16,10 @@ engine:
   lx: 16
   ly: 16
   lz: 8
-  t_max: 200
+  t_max: 100
   sample_every: 0.5
   profile_every: 20.0
-  snapshot_times: [0, 100, 200]
+  snapshot_times: [0, 100]
   checkpoint_every: 10
 regimes:
   jam_velocity: 0.05

@@ -55,6 +55,7 @@ def test_transient_and_jammed_cells_are_left_out_and_counted():
     assert fit["alpha"] == pytest.approx(0.5, abs=0.1)
     table = fits_table([fit], fit_divergence(cells, 0.5, 0.7), fit_ordered(cells))
     assert table.left_out[0] == "1 jammed, 1 transient"
+    assert table.dof[0] == 0                          # two cells, two parameters: the fit is exact
 
 
 def test_joint_divergence_fit_recovers_b_and_phi_c():

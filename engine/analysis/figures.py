@@ -367,7 +367,9 @@ def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
                 label="transient (not settled)")
     if divergence.get("status") == "ok":
         pc = pd.DataFrame(divergence["phi_c"]).sort_values("study_force")
-        ax.plot(1 / pc.phi_c, pc.study_force, "k--", lw=1, label=r"fitted $1/\phi_c(F)$")
+        # a marker at each fitted force, so that one force alone still draws what the legend names
+        ax.errorbar(1 / pc.phi_c, pc.study_force, xerr=pc.phi_c_err / pc.phi_c ** 2, fmt="k|--", lw=1, ms=12,
+                    capsize=3, label=r"fitted $1/\phi_c(F)$")
     ax.set(yscale="log", xlabel=r"$1/\phi$", ylabel=F_LABEL, title="Flow diagram")
     if not (cells.regime == ORDERED).any():
         ax.text(0.02, 0.02, "no run of this grid ordered", transform=ax.transAxes, fontsize=8, color="0.3")

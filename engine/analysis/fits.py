@@ -166,7 +166,8 @@ def fits_table(bagnold: list[dict], divergence: dict, ordered: dict) -> pd.DataF
     rows = []
     row = lambda quantity, d, value, error, phi=math.nan, force=math.nan: {
         "quantity": quantity, "phi": phi, "study_force": force, "value": value, "error": error,
-        "n_cells": d.get("n_cells", 0), "left_out": _left_out_text(d), "status": d["status"]}
+        "n_cells": d.get("n_cells", 0), "dof": d.get("dof", math.nan), "left_out": _left_out_text(d),
+        "status": d["status"]}
     for b in bagnold:
         rows.append(row("alpha (disordered, eta ~ F^alpha)", b, b.get("alpha", math.nan), b.get("alpha_err", math.nan),
                         phi=b["phi"]))
