@@ -42,7 +42,8 @@ def test_the_tiny_sweep_through_slurm_equals_a_local_run(tmp_path_factory):
     r = _smk(on_slurm, *PROFILE, "--configfile", "config/tiny.yaml")
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     assert "submitted with SLURM jobid" in r.stderr + r.stdout
-    r = _smk(local, "--cores", "2", "--configfile", "config/tiny.yaml")
+    # the local sweep only as far as the tables compared (the figures are local rules either way)
+    r = _smk(local, "results/tables/viscosity.csv", "--cores", "2", "--configfile", "config/tiny.yaml")
     assert r.returncode == 0, r.stderr[-3000:]
     for table in ["viscosity.csv", "runs.csv"]:
         a = pd.read_csv(on_slurm / "results" / "tables" / table)

@@ -155,13 +155,17 @@ def _short_tiny(workdir, name):
     return f"config/{name}"
 
 
+TABLE = "results/tables/viscosity.csv"
+
+
 def test_a_sweep_killed_with_sigkill_goes_on_with_the_same_command(workdir, tmp_path_factory):
     """SIGKILL to Snakemake and its jobs mid-run leaves incomplete outputs (and, with a lock,
     a stale one); the default workflow profile (rerun-incomplete, no lock) lets the same
     command finish, the cut-off runs resuming from their checkpoints, with tables equal to
     an uninterrupted sweep's."""
     ref_dir = copy_workflow(tmp_path_factory.mktemp("uninterrupted"))
-    cmd = [*SNAKEMAKE, "--cores", "2", "--configfile", _short_tiny(workdir, "killed.yaml")]
+    # both sweeps as far as the table compared: the figures' rules are the end-to-end test's
+    cmd = [*SNAKEMAKE, TABLE, "--cores", "2", "--configfile", _short_tiny(workdir, "killed.yaml")]
     proc = subprocess.Popen(cmd, cwd=workdir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     checkpoints = workdir / "results" / "checkpoints"
@@ -172,11 +176,11 @@ def test_a_sweep_killed_with_sigkill_goes_on_with_the_same_command(workdir, tmp_
     os.killpg(proc.pid, signal.SIGKILL)          # Snakemake and the runs it started
     proc.wait()
     assert not (workdir / "results" / "tables" / "viscosity.csv").exists()
-    again = _smk(workdir, "--cores", "2", "--configfile", "config/killed.yaml", timeout=900)
+    again = _smk(workdir, TABLE, "--cores", "2", "--configfile", "config/killed.yaml", timeout=900)
     assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-3000:]
     logs = [p.read_text() for p in (workdir / "results" / "logs" / "simulate").glob("*/*.log")]
     assert any("resuming" in text for text in logs)
-    ref = _smk(ref_dir, "--cores", "2", "--configfile", _short_tiny(ref_dir, "killed.yaml"), timeout=900)
+    ref = _smk(ref_dir, TABLE, "--cores", "2", "--configfile", _short_tiny(ref_dir, "killed.yaml"), timeout=900)
     assert ref.returncode == 0, ref.stderr[-3000:]
     killed = pd.read_csv(workdir / "results" / "tables" / "viscosity.csv")
     whole = pd.read_csv(ref_dir / "results" / "tables" / "viscosity.csv")
