@@ -136,7 +136,7 @@ def _campaign_state_tool():
     return module
 
 
-def test_a_run_carried_to_another_machine_by_its_state_goes_on_as_one_run(tmp_path, reference):
+def test_a_run_carried_to_another_machine_by_its_state_goes_on_as_one_run(tmp_path, reference, capsys):
     """reports/reproduction/state.py: a campaign's checkpoints saved (compressed) into a state
     directory and restored into a fresh copy extend there as one uninterrupted run; a restore
     never puts an earlier checkpoint over a later one."""
@@ -148,6 +148,7 @@ def test_a_run_carried_to_another_machine_by_its_state_goes_on_as_one_run(tmp_pa
                  "--checkpoint", str(old / rel)]) == 0
     state.main(["save", str(old), str(kept)])
     assert state.compressed(kept / rel) and state.step(kept / rel) == state.step(old / rel)
+    _assert_status_lists_the_run(state, kept, "disordered/run.npz", t=0.2, capsys=capsys)
     state.main(["restore", str(kept), str(new)])
     assert main(["run", "--out", str(new / "run.nc"), *BOX, "--force", "2e3", "--t-max", "0.3",
                  "--checkpoint", str(new / rel)]) == 0
@@ -155,3 +156,13 @@ def test_a_run_carried_to_another_machine_by_its_state_goes_on_as_one_run(tmp_pa
     later = state.step(new / rel)
     state.main(["restore", str(kept), str(new)])
     assert state.step(new / rel) == later > state.step(kept / rel)
+
+
+def _assert_status_lists_the_run(state, root, rel, t, capsys):
+    """`status DIR T_MAX`: the run's time, not arrested, core-hours left to T_MAX (none at its own t)."""
+    capsys.readouterr()
+    state.main(["status", str(root), str(2 * t)])
+    row = next(line.split() for line in capsys.readouterr().out.splitlines() if line.startswith(rel))
+    assert float(row[1]) == pytest.approx(t) and row[2] == "no" and float(row[4]) > 0
+    state.main(["status", str(root), str(t)])
+    assert "left to t = 0.2: 0 core-hours" in capsys.readouterr().out
