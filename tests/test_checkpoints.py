@@ -165,4 +165,4 @@ def _assert_status_lists_the_run(state, root, rel, t, capsys):
     row = next(line.split() for line in capsys.readouterr().out.splitlines() if line.startswith(rel))
     assert float(row[1]) == pytest.approx(t) and row[2] == "no" and float(row[4]) > 0
     state.main(["status", str(root), str(t)])
-    assert "left to t = 0.2: 0 core-hours" in capsys.readouterr().out
+    assert f"left to t = {t:g}: 0 core-hours" in capsys.readouterr().out
