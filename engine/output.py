@@ -101,6 +101,7 @@ def build_dataset(p: Params, model: Model, state: State, rec, start, steps_per_s
         "v_plate_final": float(state.plate[V_PLATE]),
         "relax_iterations": start.relax_iterations,
         "relax_max_overlap": start.relax_max_overlap,
+        "relaxed_without_beads_first": int(start.relaxed_without_beads_first),
         "n_steps": state.step,
         "n_list_rebuilds": state.n_rebuilds,
         "engine_version": __version__,

@@ -28,6 +28,8 @@ class PackingError(RuntimeError):
 class StartInfo:
     relax_iterations: int
     relax_max_overlap: float
+    # stage 1 left a deep overlap, so it went again from the same placement, relaxed first without the beads
+    relaxed_without_beads_first: bool = False
 
 
 def initial_state(p: Params) -> tuple[Model, State, StartInfo]:
@@ -35,21 +37,36 @@ def initial_state(p: Params) -> tuple[Model, State, StartInfo]:
     rng = np.random.default_rng(p.seed)
     plates = make_plates(p, rng)
     model = Model.from_params(p, plates)
-    position = random_positions(p, rng) if p.start == "disordered" else layered_positions(p, rng)
+    placed = random_positions(p, rng) if p.start == "disordered" else layered_positions(p, rng)
+    position = placed.copy()
     beads = plates.bead_positions(0.0, p.lx)
     # Stage 1: flat walls keep grain centres above the highest bead centre of each plate
     # until no overlap is deep: a grain pushed from a random start into a hole below the
     # beads would be caged there by the backstop. Stage 2: the true backstops, so that
     # grains may settle into the plates' holes (docs/model.md), down to overlap_tol.
     z_lo, z_hi = grain_z_range(p)
-    relax = lambda lo, hi, tol, n_iter: fire_relax(position, beads, p.lx, p.ly, lo, hi, True, model.radius,
-                                                   model.bead_radius, p.skin, tol, n_iter)
-    iterations, worst = relax(z_lo - model.radius, z_hi + model.radius, max(CAGE_SAFE_OVERLAP, p.overlap_tol),
-                              min(p.relax_max_iter // 2, STAGE1_MAX_ITER))
-    more, worst = relax(p.wall_lo, p.wall_hi, p.overlap_tol, p.relax_max_iter - iterations)
+    relax = lambda pos, b, lo, hi, tol, n_iter: fire_relax(pos, b, p.lx, p.ly, lo, hi, True, model.radius,
+                                                           model.bead_radius, p.skin, tol, n_iter)
+    stage1 = lambda pos, b, n_iter: relax(pos, b, z_lo - model.radius, z_hi + model.radius,
+                                          max(CAGE_SAFE_OVERLAP, p.overlap_tol), n_iter)
+    stage1_iter = min(p.relax_max_iter // 2, STAGE1_MAX_ITER)
+    iterations, worst = stage1(position, beads, stage1_iter)
+    without_beads_first = worst >= max(CAGE_SAFE_OVERLAP, p.overlap_tol)
+    if without_beads_first:
+        # Stage 1 stuck: the random start's deep overlaps pushed a grain below a bead's centre, and
+        # that bead holds it against the wall (dense plates far in, e.g. a_p = 1.25 at h = -0.425,
+        # phi = 0.608). Go again from the same placement, relaxed first without the beads, so that
+        # nothing presses a grain down among them; then with the beads, every bead centre below every
+        # grain's. (A start whose stage 1 passes is the same as before this fallback.)
+        position = placed.copy()
+        more, _ = stage1(position, beads[:0], stage1_iter)
+        iterations += more
+        more, worst = stage1(position, beads, stage1_iter)
+        iterations += more
+    more, worst = relax(position, beads, p.wall_lo, p.wall_hi, p.overlap_tol, max(0, p.relax_max_iter - iterations))
     iterations += more
     if worst < p.overlap_tol and OVERLAP_AIM < p.overlap_tol:
-        more, worst = relax(p.wall_lo, p.wall_hi, OVERLAP_AIM, EXTRA_RELAX_ITER)
+        more, worst = relax(position, beads, p.wall_lo, p.wall_hi, OVERLAP_AIM, EXTRA_RELAX_ITER)
         iterations += more
     if worst >= p.overlap_tol:
         raise PackingError(
@@ -61,4 +78,5 @@ def initial_state(p: Params) -> tuple[Model, State, StartInfo]:
         velocity = rng.normal(0.0, p.start_temperature ** 0.5, position.shape)
         state.velocity[:] = velocity - velocity.mean(axis=0)
     setup(model, state)
-    return model, state, StartInfo(relax_iterations=int(iterations), relax_max_overlap=float(worst))
+    return model, state, StartInfo(relax_iterations=int(iterations), relax_max_overlap=float(worst),
+                                         relaxed_without_beads_first=bool(without_beads_first))

@@ -112,3 +112,18 @@ def test_docs_model_md_lists_every_reading_with_its_values():
         h, a_p, jitter, mass = (float(Fraction(v.strip())) for v in rows[name])
         assert h == values["plate_height"] and jitter == values["plate_jitter"] and mass == values["plate_mass"]
         assert a_p == pytest.approx(values["plate_area_fraction"], abs=5e-4), name
+
+
+def test_a_start_that_cages_a_grain_under_the_beads_goes_again_without_them():
+    """Dense plates far in (a_p = 1.25, h = -0.425) at phi = 0.608, seed 1: the random start's
+    overlaps pushed a grain below a bead's centre in stage 1, the bead held it against the wall
+    (stage 1 stuck at a largest overlap of 0.48 d) and the pack failed. Relaxed first without the
+    beads, it packs, with every grain above its backstop's reach."""
+    p = Params.from_reading("dense", plate_area_fraction=1.25, plate_height=-0.425, phi=0.608, seed=1).validate()
+    model, state, info = initial_state(p)
+    assert info.relaxed_without_beads_first
+    assert info.relax_max_overlap < p.overlap_tol
+    assert np.all((state.position[:, 2] > p.wall_lo + 0.5 - p.overlap_tol)
+                  & (state.position[:, 2] < p.wall_hi - 0.5 + p.overlap_tol))
+    # a start whose first stage passes goes the old way
+    assert not initial_state(Params(phi=0.6, **SMALL).validate())[2].relaxed_without_beads_first
