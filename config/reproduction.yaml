@@ -27,10 +27,10 @@ engine:
   lx: 16
   ly: 16
   lz: 8
-  t_max: 100
+  t_max: 200
   sample_every: 0.5
   profile_every: 20.0
-  snapshot_times: [0, 100]
+  snapshot_times: [0, 100, 200]
   checkpoint_every: 10
 regimes:
   jam_velocity: 0.05
