@@ -73,7 +73,7 @@ properties:
       k_t: {type: number, exclusiveMinimum: 0}
       mu: {type: number, minimum: 0}
       plate_mass: {type: number, exclusiveMinimum: 0, description: "total top plate mass M [m]"}
-      reading: {enum: [default, dense, dense-h0.475, dense-h0.45, mid-h0.35, dense-rough, literal], description: "named reading of the plates (engine/readings.py, docs/model.md) that the plate keys start from; plate keys given here win"}
+      reading: {enum: [default, dense, dense-h0.475, dense-h0.45, mid-h0.35, mid-h0.425, dense-rough, literal], description: "named reading of the plates (engine/readings.py, docs/model.md) that the plate keys start from; plate keys given here win"}
       plate_area_fraction: {type: number, minimum: 0, maximum: 4}
       start_temperature: {type: number, minimum: 0, description: "grains start with Maxwell velocities of this temperature [m d^2 / t^2] (0: at rest)"}
       plate_height: {type: number, minimum: -2, maximum: 2, description: "h [d]"}
