@@ -47,11 +47,11 @@ def initial_state(p: Params) -> tuple[Model, State, StartInfo]:
     z_lo, z_hi = grain_z_range(p)
     relax = lambda pos, b, lo, hi, tol, n_iter: fire_relax(pos, b, p.lx, p.ly, lo, hi, True, model.radius,
                                                            model.bead_radius, p.skin, tol, n_iter)
-    stage1 = lambda pos, b, n_iter: relax(pos, b, z_lo - model.radius, z_hi + model.radius,
-                                          max(CAGE_SAFE_OVERLAP, p.overlap_tol), n_iter)
+    cage_safe = max(CAGE_SAFE_OVERLAP, p.overlap_tol)
+    stage1 = lambda pos, b, n_iter: relax(pos, b, z_lo - model.radius, z_hi + model.radius, cage_safe, n_iter)
     stage1_iter = min(p.relax_max_iter // 2, STAGE1_MAX_ITER)
     iterations, worst = stage1(position, beads, stage1_iter)
-    without_beads_first = worst >= max(CAGE_SAFE_OVERLAP, p.overlap_tol)
+    without_beads_first = worst >= cage_safe
     if without_beads_first:
         # Stage 1 stuck: the random start's deep overlaps pushed a grain below a bead's centre, and
         # that bead holds it against the wall (dense plates far in, e.g. a_p = 1.25 at h = -0.425,
@@ -79,4 +79,4 @@ def initial_state(p: Params) -> tuple[Model, State, StartInfo]:
         state.velocity[:] = velocity - velocity.mean(axis=0)
     setup(model, state)
     return model, state, StartInfo(relax_iterations=int(iterations), relax_max_overlap=float(worst),
-                                         relaxed_without_beads_first=bool(without_beads_first))
+                                   relaxed_without_beads_first=bool(without_beads_first))
