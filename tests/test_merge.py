@@ -64,6 +64,34 @@ def test_merge_reports_bad_cells_and_keeps_going(tmp_path):
     assert int(ds.regime_code.sel(start="disordered", phi=0.68, force=4e4, seed=1)) == 2
 
 
+def test_a_one_seed_cell_takes_the_grids_pooled_seed_scatter_as_its_error(tmp_path):
+    """Seeds of a cell differ by more than each run's own error; a cell with one run would
+    otherwise report that small error. Its floor is the grid's relative seed scatter."""
+    from engine.analysis.merge import flow_table, seed_scatter
+    wobble = 0.01 * np.sin(np.linspace(0, 60, 201))
+    cells, paths = [], []
+    for phi, seed, v in [("0.600", 1, 40.0), ("0.600", 2, 50.0), ("0.590", 1, 60.0)]:
+        p = tmp_path / f"phi{phi}_s{seed}.nc"
+        _fake_run(p, v * (1 + wobble))
+        cells.append(dict(start="disordered", phi=phi, force="40000", seed=str(seed)))
+        paths.append(str(p))
+    _, runs, table = merge_runs(cells, paths, Thresholds(), plate_area=256.0)
+    pair = runs[runs.phi == 0.6].eta.to_numpy()
+    r, dof = seed_scatter(runs)
+    assert dof == 1 and r == pytest.approx(np.std(pair, ddof=1) / np.mean(pair))
+    for rows in (table, flow_table(runs)):
+        one, two = rows.set_index("phi").loc[0.59], rows.set_index("phi").loc[0.6]
+        own = runs.set_index("phi").loc[0.59].eta_sem
+        assert own < 0.01 * one.eta_mean < r * one.eta_mean        # its own error is far below the scatter
+        assert one.eta_sem == pytest.approx(r * one.eta_mean) and one.sem_basis == "pooled seeds"
+        assert two.eta_sem == pytest.approx(np.std(pair, ddof=1) / np.sqrt(2))
+        assert one.v_shear_sem == pytest.approx(r * one.v_shear_mean) and one.seed_scatter == r
+    # a grid with no cell of two seeds keeps each run's own error
+    _, runs, table = merge_runs(cells[2:], paths[2:], Thresholds(), plate_area=256.0)
+    assert np.isnan(seed_scatter(runs)[0]) and table.sem_basis[0] == "runs"
+    assert table.eta_sem[0] == pytest.approx(runs.eta_sem[0])
+
+
 def test_a_run_still_accelerating_is_transient_and_a_settled_one_is_not(tmp_path):
     t = np.linspace(0, 10, 201)
     rng = np.random.default_rng(0)

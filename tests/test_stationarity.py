@@ -75,10 +75,15 @@ def test_a_constant_series_has_zero_error():
     assert s.mean == 3.0 and s.sem == 0.0 and s.t_start == 0.0
 
 
-def test_seeds_combine_with_the_larger_of_scatter_and_own_errors():
+def test_seeds_combine_with_the_largest_of_scatter_pooled_scatter_and_own_errors():
     eta = np.array([10.0, 12.0, 14.0])
     # own errors small: the seed-to-seed scatter decides
-    assert combine_seeds(eta, np.full(3, 0.1)) == pytest.approx((12.0, 2.0 / np.sqrt(3)))
+    assert combine_seeds(eta, np.full(3, 0.1)) == pytest.approx((12.0, 2.0 / np.sqrt(3), "seeds"))
     # own errors large: they decide
-    assert combine_seeds(eta, np.full(3, 5.0)) == pytest.approx((12.0, 5.0 / np.sqrt(3)))
-    assert combine_seeds(eta[:1], np.array([0.7])) == (10.0, 0.7)
+    assert combine_seeds(eta, np.full(3, 5.0)) == pytest.approx((12.0, 5.0 / np.sqrt(3), "runs"))
+    # the grid's pooled relative scatter (here 50 %) above both
+    assert combine_seeds(eta, np.full(3, 0.1), 0.5) == pytest.approx((12.0, 6.0 / np.sqrt(3), "pooled seeds"))
+    # one run: its own error, or the pooled scatter where the grid has one
+    assert combine_seeds(eta[:1], np.array([0.7])) == (10.0, 0.7, "runs")
+    assert combine_seeds(eta[:1], np.array([0.7]), 0.05) == pytest.approx((10.0, 0.7, "runs"))
+    assert combine_seeds(eta[:1], np.array([0.1]), 0.05) == pytest.approx((10.0, 0.5, "pooled seeds"))

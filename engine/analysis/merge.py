@@ -7,7 +7,8 @@ study's 16 x 16 plate at the run's shear stress), so that boxes of any size give
 eta; in the study's box it is the force on the plate. A run whose stationary part is too short is `transient`.
 Per cell (viscosity.csv): the cell's regime, the most common among its runs, and eta over the
 runs of that regime, with an error that carries both the runs' own errors and the
-seed-to-seed scatter; a cell is stationary when all those runs are. Per flow (flows.csv, what
+seed-to-seed scatter (the cell's own, or, where that is less or the cell has one run, the
+grid's pooled over its cells with two or more: seed_scatter); a cell is stationary when all those runs are. Per flow (flows.csv, what
 the fits read): the same numbers over a cell's disordered runs and over its ordered runs, so
 that a cell whose seeds split keeps both branches.
 
@@ -210,29 +211,53 @@ def with_stress(table: pd.DataFrame, plate_area: float) -> pd.DataFrame:
     return table
 
 
-def combine_seeds(eta: np.ndarray, sem: np.ndarray) -> tuple[float, float]:
-    """Mean of the runs' eta and its standard error: the seed-to-seed scatter s / sqrt(n), or,
-    where the runs' own errors are larger (s estimates them plus the scatter beyond them),
-    those: SE^2 = max(s^2, mean(sem_i^2)) / n. One run: its own error."""
-    n = len(eta)
+def seed_scatter(runs: pd.DataFrame) -> tuple[float, int]:
+    """The grid's relative seed-to-seed scatter of eta, pooled over its flows that have two or
+    more stationary runs: r^2 = sum (n_c - 1) s_c^2 / eta_c^2 / sum (n_c - 1) (s_c the scatter
+    of a flow's eta, eta_c their mean), and those degrees of freedom; (nan, 0) where no flow
+    has two. Seeds of one cell differ by more than their own errors (each seed has its own
+    packing and its own plates, and a small box keeps them apart for a whole run), so one run's
+    own error understates what another seed would give: r eta is every cell's floor."""
+    ok = runs[(runs.status == "ok") & runs.regime.isin([DISORDERED, ORDERED]) & runs.stationary.astype(bool)]
+    weighted, dof = 0.0, 0
+    for _, g in ok.groupby(["start", "phi", "force", "regime"]):
+        eta = g.eta.to_numpy(float)
+        if len(eta) > 1:
+            weighted += (len(eta) - 1) * float(np.var(eta, ddof=1)) / float(np.mean(eta)) ** 2
+            dof += len(eta) - 1
+    return (math.sqrt(weighted / dof), dof) if dof else (math.nan, 0)
+
+
+def combine_seeds(values: np.ndarray, sem: np.ndarray, scatter: float = math.nan) -> tuple[float, float, str]:
+    """Mean of the runs' values, its standard error and what set it: SE^2 = max(s^2, (r mean)^2,
+    mean(sem_i^2)) / n, the largest of the cell's own seed scatter s ("seeds", from two runs
+    on), the grid's pooled relative scatter r (seed_scatter; "pooled seeds") and the runs' own
+    errors ("runs"). One run without r: its own error."""
+    n = len(values)
     if n == 0:
-        return math.nan, math.nan
-    if n == 1:
-        return float(eta[0]), float(sem[0])
-    var = max(float(np.var(eta, ddof=1)), float(np.mean(np.square(sem))))
-    return float(np.mean(eta)), math.sqrt(var / n)
+        return math.nan, math.nan, ""
+    mean = float(np.mean(values))
+    variances = {"runs": float(np.mean(np.square(sem)))}
+    if n > 1:
+        variances["seeds"] = float(np.var(values, ddof=1))
+    if math.isfinite(scatter):
+        variances["pooled seeds"] = (scatter * mean) ** 2
+    basis = max(variances, key=variances.get)
+    return mean, math.sqrt(variances[basis] / n), basis
 
 
-def _flow_numbers(same: pd.DataFrame) -> dict:
+def _flow_numbers(same: pd.DataFrame, scatter: float) -> dict:
     """eta and v_shear over runs of one flowing regime: over the stationary ones, or, where
-    none is, over all of them (a transient number, flagged)."""
+    none is, over all of them (a transient number, flagged). `scatter`: the grid's pooled
+    relative seed scatter (the relative scatter of v_shear is that of eta, F / v_shear)."""
     settled = same[same.stationary.astype(bool)]
     used = settled if len(settled) else same
-    eta, eta_sem = combine_seeds(used.eta.to_numpy(float), used.eta_sem.to_numpy(float))
-    v, v_sem = combine_seeds(used.v_shear_mean.to_numpy(float), used.v_shear_sem.to_numpy(float))
+    eta, eta_sem, basis = combine_seeds(used.eta.to_numpy(float), used.eta_sem.to_numpy(float), scatter)
+    v, v_sem, _ = combine_seeds(used.v_shear_mean.to_numpy(float), used.v_shear_sem.to_numpy(float), scatter)
     return {"stationary": bool(len(same) and len(settled) == len(same)),
             "n_stationary": len(settled), "n_transient": len(same) - len(settled),
-            "eta_mean": eta, "eta_sem": eta_sem, "v_shear_mean": v, "v_shear_sem": v_sem,
+            "eta_mean": eta, "eta_sem": eta_sem, "v_shear_mean": v, "v_shear_sem": v_sem, "sem_basis": basis,
+            "seed_scatter": scatter,
             "n_independent": float(used.n_independent.sum()) if len(used) else math.nan,
             "window_start_mean": float(used.window_start.mean()) if len(used) else math.nan,
             "transient": "; ".join(f"seed {r.seed}: {r.transient_reason}" for r in same.itertuples()
@@ -251,12 +276,12 @@ def _cells(runs: pd.DataFrame):
 def cell_table(runs: pd.DataFrame) -> pd.DataFrame:
     """One row per (start, phi, F) cell: its regime (regimes.cell_regime) and eta over the runs
     of that regime (viscosity.csv, the flow diagram's table)."""
-    rows = []
+    rows, scatter = [], seed_scatter(runs)[0]
     for keys, g, ok in _cells(runs):
         regime = cell_regime(list(ok.regime)) if len(ok) else "failed"
         same = ok[(ok.regime == regime) & (regime != JAMMED)]
         mean = lambda col: float(ok[col].mean()) if len(ok) and ok[col].notna().any() else math.nan
-        numbers = _flow_numbers(same)
+        numbers = _flow_numbers(same, scatter)
         transient = numbers.pop("transient")
         rows.append({
             **keys,
@@ -280,7 +305,7 @@ def flow_table(runs: pd.DataFrame) -> pd.DataFrame:
     eta over that cell's runs of that regime. A cell whose seeds split between disordered and
     ordered flow has a row for each, so each branch's fit keeps its runs whatever the
     cell's majority is. n_ok counts the branch's runs, n_cell the cell's."""
-    rows = []
+    rows, scatter = [], seed_scatter(runs)[0]
     for keys, _, ok in _cells(runs):
         for regime in (DISORDERED, ORDERED):
             same = ok[ok.regime == regime]
@@ -288,7 +313,7 @@ def flow_table(runs: pd.DataFrame) -> pd.DataFrame:
                 continue
             mean = lambda col: float(same[col].mean()) if same[col].notna().any() else math.nan
             rows.append({**keys, "regime": regime, "n_ok": len(same), "n_cell": len(ok),
-                         "seeds": " ".join(str(s) for s in same.seed), **_flow_numbers(same),
+                         "seeds": " ".join(str(s) for s in same.seed), **_flow_numbers(same, scatter),
                          "t_end_max": float(same.t_end.max()), "t_transition_mean": mean("t_transition"),
                          "psi6_after": mean("psi6_after"), "S_k_after": mean("S_k_after"),
                          "S_peak_after": mean("S_peak_after"), "layer_spacing_after": mean("layer_spacing_after")})
@@ -296,6 +321,6 @@ def flow_table(runs: pd.DataFrame) -> pd.DataFrame:
 
 
 FLOW_COLUMNS = ["start", "phi", "force", "stress", "study_force", "regime", "n_ok", "n_cell", "seeds", "stationary",
-                "n_stationary", "n_transient", "eta_mean", "eta_sem", "v_shear_mean", "v_shear_sem", "n_independent",
-                "window_start_mean", "transient", "t_end_max", "t_transition_mean", "psi6_after", "S_k_after",
-                "S_peak_after", "layer_spacing_after"]
+                "n_stationary", "n_transient", "eta_mean", "eta_sem", "v_shear_mean", "v_shear_sem", "sem_basis",
+                "seed_scatter", "n_independent", "window_start_mean", "transient", "t_end_max", "t_transition_mean",
+                "psi6_after", "S_k_after", "S_peak_after", "layer_spacing_after"]
