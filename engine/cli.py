@@ -223,7 +223,7 @@ def main(argv=None) -> int:
     if args.command == "from-checkpoint":
         return run_file_from_checkpoint(args.checkpoint, args.out)
     if args.command == "run":
-        from .simulation import run
+        from .simulation import Interrupted, run
         try:
             p = params_from_args(args).validate()
         except ParameterError as e:
@@ -235,6 +235,9 @@ def main(argv=None) -> int:
             if stop["status"] != "ok":          # the file says so too, with the data up to then
                 print(f"error: {stop['message']} ({args.out} has status = {stop['status']!r})", file=sys.stderr)
                 return 0 if args.record_failure else 4
+        except Interrupted as e:
+            print(f"stopped: {e}", file=sys.stderr)
+            return 128 + e.signum                 # the shell's code for a process ended by that signal
         except PackingError as e:
             print(f"error: {e}", file=sys.stderr)
             if args.record_failure:

@@ -1,8 +1,11 @@
 """One sheared run: start, time loop with sampling, checkpoints, and the output file."""
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 import time
+from contextlib import contextmanager
 
 import numba
 import numpy as np
@@ -109,11 +112,41 @@ def overlap_exceeded(p: Params, rec: Record) -> str:
             f"overlaps below 0.01 d); lower F or raise k_n (and lower dt)")
 
 
+class Interrupted(RuntimeError):
+    """The run was asked to stop (SIGTERM, SIGINT) before its end: its state is in the checkpoint,
+    and the same command goes on from there."""
+
+    def __init__(self, message: str, signum: int):
+        super().__init__(message)
+        self.signum = signum
+
+
+@contextmanager
+def stop_requests():
+    """SIGTERM and SIGINT, while in the block, are noted (in the list yielded) instead of
+    ending the process, so that the time loop stops at the next sample and saves its state:
+    a batch system's time limit or Ctrl-C then loses nothing (SLURM waits 30 s by default
+    between SIGTERM and SIGKILL; a sample interval is about a second of wall time). Only the
+    main thread may set handlers; elsewhere signals keep their usual effect."""
+    asked: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield asked
+        return
+    note = lambda signum, frame: asked.append(signum)
+    previous = {s: signal.signal(s, note) for s in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        yield asked
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
 def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False, log=None) -> dict:
     """Simulate `p` and write `out` (netCDF). `checkpoint` (default OUT.checkpoint.npz) is
     resumed if it holds this run, at any earlier t_max: a run that ended is continued from its
     end state, which is kept there for that purpose. Returns how the run ended: status ("ok",
-    or "overlap_exceeded" with the data up to then), message, stop_reason, t_arrest."""
+    or "overlap_exceeded" with the data up to then), message, stop_reason, t_arrest. Raises
+    Interrupted, after saving the checkpoint, if SIGTERM or SIGINT comes in the time loop."""
     p.validate()
     numba.set_num_threads(min(p.threads, numba.config.NUMBA_NUM_THREADS))
     checkpoint = checkpoint or out + ".checkpoint.npz"
@@ -140,21 +173,23 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     last_ckpt = state.step
     t_arrest = arrested_since(p, rec, state.n_grains)
     overlap = overlap_exceeded(p, rec)
-    while state.step < p.n_steps and t_arrest is None and not overlap:
-        advance(model, state, chunk)
-        t = state.step * p.dt
-        sample(model, state, rec, t)
-        _profile_sample(p, model, state, rec, t, samples_per_window)
-        _snapshots(p, state, rec, t, schedule)
-        t_arrest = arrested_since(p, rec, state.n_grains)
-        overlap = overlap_exceeded(p, rec)
-        elapsed = time.perf_counter() - t_wall
-        if bar is not None:
-            bar.update(chunk * p.dt)
-            bar.set_postfix_str(f"v_shear={state.plate[V_PLATE]:.3g}, {(state.step - steps_at_start) / max(elapsed, 1e-9):.0f} steps/s")
-        if ckpt_steps and state.step - last_ckpt >= ckpt_steps and state.step < p.n_steps:
-            save_checkpoint(checkpoint, p, model, state, rec, start, wall_time=rec.wall_time + elapsed)
-            last_ckpt = state.step
+    with stop_requests() as asked:
+        while state.step < p.n_steps and t_arrest is None and not overlap and not asked:
+            advance(model, state, chunk)
+            t = state.step * p.dt
+            sample(model, state, rec, t)
+            _profile_sample(p, model, state, rec, t, samples_per_window)
+            _snapshots(p, state, rec, t, schedule)
+            t_arrest = arrested_since(p, rec, state.n_grains)
+            overlap = overlap_exceeded(p, rec)
+            elapsed = time.perf_counter() - t_wall
+            if bar is not None:
+                bar.update(chunk * p.dt)
+                speed = (state.step - steps_at_start) / max(elapsed, 1e-9)
+                bar.set_postfix_str(f"v_shear={state.plate[V_PLATE]:.3g}, {speed:.0f} steps/s")
+            if ckpt_steps and state.step - last_ckpt >= ckpt_steps and state.step < p.n_steps:
+                save_checkpoint(checkpoint, p, model, state, rec, start, wall_time=rec.wall_time + elapsed)
+                last_ckpt = state.step
     if bar is not None:
         bar.close()
     elapsed = time.perf_counter() - t_wall
@@ -165,6 +200,10 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     # command writes the output from it; and a longer t_max continues from it
     save_checkpoint(checkpoint, p, model, state, rec, start, wall_time=rec.wall_time)
     discard_previous_checkpoint(checkpoint)
+    if state.step < p.n_steps and t_arrest is None and not overlap:     # stopped by a signal
+        name = signal.Signals(asked[0]).name
+        raise Interrupted(f"{name} at t = {state.step * p.dt:g}: the state is saved in {checkpoint}; "
+                          f"the same command goes on from there", asked[0])
     stop = _stop_record(overlap, t_arrest, otherwise="t_max")
     write_run(out, p, model, state, rec, start, steps_per_second=speed, stop=stop)
     if overlap:

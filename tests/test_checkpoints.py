@@ -166,3 +166,32 @@ def _assert_status_lists_the_run(state, root, rel, t, capsys):
     assert float(row[1]) == pytest.approx(t) and row[2] == "no" and float(row[4]) > 0
     state.main(["status", str(root), str(t)])
     assert f"left to t = {t:g}: 0 core-hours" in capsys.readouterr().out
+
+
+def test_sigterm_saves_the_state_between_checkpoints_and_the_same_command_goes_on(tmp_path, reference, monkeypatch):
+    """A batch system's time limit (SIGTERM) or Ctrl-C mid-run: the run stops at the next sample,
+    at t = 0.07 here (between checkpoints, mid profile window), saves its state, writes no
+    output and exits 128 + 15; the same command then ends with the uninterrupted run's data."""
+    import os
+    import signal
+
+    import engine.simulation as simulation
+    from engine.output import read_checkpoint
+    out, ckpt = tmp_path / "run.nc", tmp_path / "run.nc.checkpoint.npz"
+    advance, calls = simulation.advance, []
+
+    def advance_then_terminate(*args):
+        advance(*args)
+        calls.append(1)
+        if len(calls) == 7:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    handler = signal.getsignal(signal.SIGTERM)
+    monkeypatch.setattr(simulation, "advance", advance_then_terminate)
+    assert main(["run", "--out", str(out), *BOX, "--force", "2e3", "--t-max", "0.3"]) == 128 + signal.SIGTERM
+    assert signal.getsignal(signal.SIGTERM) == handler          # the process's own handling is back
+    assert ckpt.exists() and not out.exists()
+    _, _, state, _, _ = read_checkpoint(str(ckpt))
+    assert len(calls) == 7 and state.step == 700                 # dt = 1e-4: t = 0.07
+    monkeypatch.setattr(simulation, "advance", advance)
+    _assert_same_data(_run(out, 0.3), reference)
