@@ -185,8 +185,8 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
             elapsed = time.perf_counter() - t_wall
             if bar is not None:
                 bar.update(chunk * p.dt)
-                speed = (state.step - steps_at_start) / max(elapsed, 1e-9)
-                bar.set_postfix_str(f"v_shear={state.plate[V_PLATE]:.3g}, {speed:.0f} steps/s")
+                rate = (state.step - steps_at_start) / max(elapsed, 1e-9)
+                bar.set_postfix_str(f"v_shear={state.plate[V_PLATE]:.3g}, {rate:.0f} steps/s")
             if ckpt_steps and state.step - last_ckpt >= ckpt_steps and state.step < p.n_steps:
                 save_checkpoint(checkpoint, p, model, state, rec, start, wall_time=rec.wall_time + elapsed)
                 last_ckpt = state.step
