@@ -1,9 +1,10 @@
 # The reproduction campaign (reports/reproduction/README.md): the study's box and Fig. 1 cells
 # in the reading the second screening chose (mid-h0.35: at F = 4e4, 2 seeds, t = 200, 0.593
 # flows disordered and stays so, 0.608 flows, 0.614 arrests; reports/screening_F4e4_t200), at
-# the study's F = 4e4 and 1e5 and two smaller forces, two seeds, and the ordered start where
-# the disordered one arrests (the study's claim g). The first campaign, in dense-h0.475, is
-# config/reproduction_dense-h0.475.yaml.
+# the study's F = 4e4 and 1e5 and two smaller forces, two seeds, and the ordered start in every
+# cell: where the disordered one arrests (the study's claim g) and, over phi and F, for the
+# ordered flow's own law (claim c: eta ~ F^0.5, nearly independent of phi). The first
+# campaign, in dense-h0.475, is config/reproduction_dense-h0.475.yaml.
 #
 # It spans sessions. t_max is raised in stages (100, 200, 1000, 2000), each stage one command in
 # the campaign's own directory:
@@ -20,8 +21,8 @@ grid:
   study_force: [4000, 10000, 40000, 100000]
   seeds: [1, 2]
   ordered_starts:
-    phi: [0.614]
-    study_force: [40000]
+    phi: [0.593, 0.608, 0.614]
+    study_force: [4000, 10000, 40000, 100000]
 engine:
   reading: mid-h0.35
   lx: 16

@@ -68,12 +68,21 @@ def _profile_sample(p: Params, model: Model, state: State, rec: Record, t: float
 
 
 def _progress(p: Params, quiet: bool, initial: float):
+    """A progress bar where stderr is a terminal; elsewhere (a Snakemake log, a batch job's
+    output) None, and the run logs a progress line instead (progress_line)."""
     show = not quiet and sys.stderr.isatty()
     if not show:
         return None
     from tqdm import tqdm
     return tqdm(total=p.t_max, initial=initial, unit="t", desc=f"phi={p.phi:g} F={p.force:g} seed={p.seed}",
                 bar_format="{desc} {percentage:3.0f}%|{bar}| t={n:.2f}/{total:g} [{elapsed}<{remaining}{postfix}]")
+
+
+def progress_line(p: Params, t: float, v_shear: float, wall_per_t: float) -> str:
+    """One line of a run's progress for a log: where it stands, its pace, the time left."""
+    left = (p.t_max - t) * wall_per_t
+    return (f"t = {t:g} of {p.t_max:g} ({100 * t / p.t_max:.0f} %), v_shear = {v_shear:.4g}, "
+            f"{wall_per_t:.3g} s of wall time per t, about {left / 60:.0f} min left")
 
 
 def arrested_since(p: Params, rec: Record, n_grains: int) -> float | None:
@@ -168,9 +177,11 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     chunk = p.steps_per_sample
     ckpt_steps = int(round(p.checkpoint_every / p.dt)) if p.checkpoint_every > 0 else 0
     bar = _progress(p, quiet, state.step * p.dt)
+    # without a bar, a log line at every checkpoint (or every tenth of the run without them)
+    line_steps = 0 if bar is not None else ckpt_steps or max(1, p.n_steps // 10)
     t_wall = time.perf_counter()
     steps_at_start = state.step
-    last_ckpt = state.step
+    last_ckpt = last_line = state.step
     t_arrest = arrested_since(p, rec, state.n_grains)
     overlap = overlap_exceeded(p, rec)
     with stop_requests() as asked:
@@ -187,6 +198,9 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
                 bar.update(chunk * p.dt)
                 rate = (state.step - steps_at_start) / max(elapsed, 1e-9)
                 bar.set_postfix_str(f"v_shear={state.plate[V_PLATE]:.3g}, {rate:.0f} steps/s")
+            elif state.step - last_line >= line_steps and state.step < p.n_steps:
+                say(progress_line(p, t, state.plate[V_PLATE], elapsed / ((state.step - steps_at_start) * p.dt)))
+                last_line = state.step
             if ckpt_steps and state.step - last_ckpt >= ckpt_steps and state.step < p.n_steps:
                 save_checkpoint(checkpoint, p, model, state, rec, start, wall_time=rec.wall_time + elapsed)
                 last_ckpt = state.step

@@ -108,6 +108,19 @@ def test_raising_t_max_extends_the_run_bit_for_bit(tmp_path):
     np.testing.assert_array_equal(longer.v_shear.values[:31], short.v_shear.values)
 
 
+def test_a_log_shows_progress_at_every_checkpoint(tmp_path, capsys):
+    """Where stderr is no terminal (a Snakemake log), a run logs a progress line at each
+    checkpoint, with where it stands and the time left; --quiet keeps it silent."""
+    args = [a for a in TINY if a != "--quiet"]
+    out = tmp_path / "log.nc"
+    assert main(["run", "--out", str(out), *args, "--t-max", "0.4", "--checkpoint-every", "0.1"]) == 0
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("t = ")]
+    assert [ln.split(" of ")[0] for ln in lines] == ["t = 0.1", "t = 0.2", "t = 0.3"]
+    assert all(" of 0.4 " in ln and "min left" in ln for ln in lines)
+    _run(tmp_path, "quiet.nc", "--t-max", "0.4", "--checkpoint-every", "0.1")
+    assert "t = " not in capsys.readouterr().err
+
+
 def test_a_checkpoint_beyond_t_max_is_set_aside(tmp_path):
     """Lowering t_max below what was run cannot reuse the end state: the run starts afresh."""
     _run(tmp_path, "low.nc", "--t-max", "0.2")
