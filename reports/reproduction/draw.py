@@ -73,6 +73,13 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
         tag = f"F{force:g}"
         figures.fig_vshear(ds, force, ts["phi"], os.path.join(out, f"fig1_vshear_{tag}"))
         figures.fig_order(ds, force, ts["phi"], os.path.join(out, f"fig1_order_{tag}"))
+    # the ordered starts' Fig. 1, at each force where one ran (claims c and g)
+    ordered = runs[runs.start == "ordered"]
+    for force in sorted(set(ordered.study_force)):
+        phis = sorted(set(ordered.phi[ordered.study_force == force]))
+        tag = f"F{force:g}_ordered_start"
+        figures.fig_vshear(ds, force, phis, os.path.join(out, f"fig1_vshear_{tag}"), start="ordered")
+        figures.fig_order(ds, force, phis, os.path.join(out, f"fig1_order_{tag}"), start="ordered")
     fig1 = [p for p in paths if "/disordered/" in p and "_F40000_" in p]
     figures.fig_profiles([xr.load_dataset(p) for p in fig1], th.order_psi6, os.path.join(out, "fig1_profiles_F40000"))
     s = cfg["figures"]["sections"]
