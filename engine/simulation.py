@@ -178,7 +178,7 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     ckpt_steps = int(round(p.checkpoint_every / p.dt)) if p.checkpoint_every > 0 else 0
     bar = _progress(p, quiet, state.step * p.dt)
     # without a bar, a log line at every checkpoint (or every tenth of the run without them)
-    line_steps = 0 if bar is not None else ckpt_steps or max(1, p.n_steps // 10)
+    line_steps = ckpt_steps or max(1, p.n_steps // 10)
     t_wall = time.perf_counter()
     steps_at_start = state.step
     last_ckpt = last_line = state.step
