@@ -2,15 +2,16 @@
 # study's packing fractions below 0.593 (its range starts at 0.573), where disordered flow at
 # small F gives Bagnold's exponent per phi and, with 0.593 from config/reproduction.yaml, the
 # divergence eta ~ (phi_c(F) - phi)^-b at each force. Same box, reading (mid-h0.35) and
-# analysis as config/reproduction.yaml; one seed first. Run it in its own directory (its results/ apart
-# from the main campaign's), raising t_max in stages like the main campaign (100, 200, 1000), its
+# analysis as config/reproduction.yaml; seed 1 first, then seed 2 (a second set of walls:
+# each seed's plates are the same in every cell). Run it in its own directory (its results/
+# apart from the main campaign's), raising t_max in stages like the main campaign (100, 200, 1000), its
 # state kept in reports/reproduction/mid-h0.35/phi_scan_state (reports/reproduction/state.py):
 #     snakemake --cores 2 --configfile config/reproduction_phi_scan.yaml
 # reports/reproduction/draw.py merges both directories' runs into the report's tables.
 grid:
   phi: [0.573, 0.58, 0.587]
   study_force: [4000, 10000, 40000, 100000]
-  seeds: [1]
+  seeds: [1, 2]
 engine:
   reading: mid-h0.35
   lx: 16

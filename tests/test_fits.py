@@ -4,7 +4,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from engine.analysis.fits import fit_bagnold, fit_divergence, fit_ordered, fits_table
+from engine.analysis.fits import fit_all, fit_bagnold, fit_divergence, fit_each_seed, fit_ordered, fits_table
+from engine.analysis.merge import flow_table, merge_runs
+from engine.analysis.regimes import Thresholds
+from test_merge import _fake_run
 
 
 def _cells(eta_of, phis, forces, rel_err=0.03, regime="disordered", start="disordered", seed=1, stationary=True):
@@ -81,3 +84,27 @@ def test_ordered_flow_exponent():
     cells = _cells(lambda phi, f: 0.7 * f ** 0.5, [0.64, 0.66], [1e3, 1e4, 1e5], regime="ordered", start="ordered")
     fit = fit_ordered(cells)
     assert fit["alpha"] == pytest.approx(0.5, abs=3 * fit["alpha_err"]) and fit["n_cells"] == 6
+
+
+def test_each_seeds_grid_is_fitted_alone(tmp_path):
+    """Two seeds whose walls shift phi_c (0.62 and 0.63, b = 0.8 in both): fitted apart, each
+    seed's grid gives back its own phi_c and b; pooled, phi_c falls between them."""
+    wobble = 1 + 0.002 * np.sin(np.linspace(0, 60, 201))
+    phi_c, force = {1: 0.62, 2: 0.63}, 4e4
+    cells, paths = [], []
+    for seed in phi_c:
+        for phi in (0.57, 0.58, 0.59, 0.60):
+            p = tmp_path / f"phi{phi}_s{seed}.nc"
+            _fake_run(p, force / (30.0 * (phi_c[seed] - phi) ** -0.8) * wobble, force=force)
+            cells.append(dict(start="disordered", phi=f"{phi:.3f}", force=f"{force:g}", seed=str(seed)))
+            paths.append(str(p))
+    _, runs, _ = merge_runs(cells, paths, Thresholds(), plate_area=256.0)
+    fits = {"bagnold_max_study_force": 1e4, "phi_min": 0.5, "phi_max": 0.7}
+    each = fit_each_seed(runs, fits)
+    for seed, want in phi_c.items():
+        mine = each[each.seed == seed].set_index("quantity")
+        assert mine.loc["phi_c(F)", "value"] == pytest.approx(want, abs=1e-3)
+        assert mine.loc["b (eta ~ (phi_c - phi)^-b)", "value"] == pytest.approx(0.8, abs=0.02)
+        assert mine.loc["b (eta ~ (phi_c - phi)^-b)", "n_cells"] == 4
+    pooled = fit_all(flow_table(runs), fits)["divergence"]["phi_c"][0]["phi_c"]
+    assert phi_c[1] + 1e-3 < pooled < phi_c[2] - 1e-3

@@ -12,6 +12,9 @@ sizes compare. Only stationary cells enter; every fit says how many cells it lef
 why. Each cell weighs by its error in log eta (eta_sem / eta); parameter errors come from
 the fit's covariance, scaled up by the reduced chi^2 where the scatter exceeds the errors
 (the Birge ratio). A fit without enough data says so instead of returning a number.
+
+Each seed's grid may also be fitted alone (fit_each_seed): a seed's plates are the same in
+every cell, so the seeds' spread of b and phi_c shows what a pair of walls does to them.
 """
 from __future__ import annotations
 
@@ -22,6 +25,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
+from .merge import flow_table
 from .regimes import DISORDERED, ORDERED
 
 
@@ -179,3 +183,14 @@ def fits_table(bagnold: list[dict], divergence: dict, ordered: dict) -> pd.DataF
     rows.append(row("alpha (ordered, eta ~ F^alpha)", ordered, ordered.get("alpha", math.nan),
                     ordered.get("alpha_err", math.nan)))
     return pd.DataFrame(rows)
+
+
+def fit_each_seed(runs: pd.DataFrame, fits: dict) -> pd.DataFrame:
+    """The fits table of each seed's runs alone (the per-run table of merge.py), with a `seed`
+    column. Each cell of a seed's grid has one run, so it weighs by that run's own error, and
+    the Birge ratio carries the scatter between cells."""
+    tables = []
+    for seed, own in runs.groupby("seed", sort=True):
+        result = fit_all(flow_table(own), fits)
+        tables.append(fits_table(result["bagnold"], result["divergence"], result["ordered"]).assign(seed=seed))
+    return pd.concat(tables, ignore_index=True)
