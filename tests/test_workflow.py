@@ -50,17 +50,20 @@ def test_dry_run_plans_every_cell(workdir, configfile):
     assert counts["merge"] == counts["fit"] == 1 and counts["total"] == expected + 11
 
 
-def test_the_first_stage_overlay_cuts_a_campaign_run_at_t_100(workdir):
+def test_the_stage_overlays_set_a_campaign_runs_t_max_and_snapshots(workdir):
     """config/first_stage_t100.yaml after a campaign's config: the run it plans stops at
-    t = 100 and keeps the snapshots up to there, not the campaign's t_max and its snapshots."""
+    t = 100 and keeps the snapshots up to there, not the campaign's t_max and its snapshots;
+    config/long_stage_t1000.yaml takes it on to t = 1000 with a snapshot there."""
     target = "results/runs/ordered/phi0.614_F40000_seed2.nc"
     plans = {}
-    for overlay in ([], ["config/first_stage_t100.yaml"]):
-        r = _smk(workdir, target, "-n", "-p", "--configfile", "config/reproduction.yaml", *overlay)
+    for overlay in ("", "config/first_stage_t100.yaml", "config/long_stage_t1000.yaml"):
+        r = _smk(workdir, target, "-n", "-p", "--configfile", "config/reproduction.yaml", *overlay.split())
         assert r.returncode == 0, r.stderr
         planned = re.findall(r"--t-max (\S+) .*--snapshot-times ([\d. ]+)", r.stdout)
-        plans[bool(overlay)] = [(t_max, snapshots.split()) for t_max, snapshots in planned]
-    assert plans == {False: [("200", ["0", "100", "200"])], True: [("100", ["0", "100"])]}
+        plans[overlay] = [(t_max, snapshots.split()) for t_max, snapshots in planned]
+    assert plans == {"": [("200", ["0", "100", "200"])],
+                     "config/first_stage_t100.yaml": [("100", ["0", "100"])],
+                     "config/long_stage_t1000.yaml": [("1000", ["0", "100", "200", "1000"])]}
 
 
 def test_the_config_schema_knows_every_named_reading():
