@@ -92,6 +92,40 @@ def test_a_one_seed_cell_takes_the_grids_pooled_seed_scatter_as_its_error(tmp_pa
     assert table.eta_sem[0] == pytest.approx(runs.eta_sem[0])
 
 
+def test_each_flowing_regime_takes_the_floor_of_its_own_cells(tmp_path):
+    """Ordered flows wander more between seeds than disordered ones: a one-seed cell's floor is
+    the scatter pooled over the cells of its own regime, and a regime with no cell of two seeds
+    takes the scatter pooled over both."""
+    from engine.analysis.merge import flow_table, regime_floors, seed_scatter
+    wobble = 0.01 * np.sin(np.linspace(0, 60, 201))
+    grid = [("disordered", "0.600", 1, 40.0, 0.56), ("disordered", "0.600", 2, 44.0, 0.56),
+            ("disordered", "0.590", 1, 60.0, 0.56), ("ordered", "0.600", 1, 40.0, 0.8),
+            ("ordered", "0.600", 2, 60.0, 0.8), ("ordered", "0.590", 1, 70.0, 0.8)]
+    cells, paths = [], []
+    for start, phi, seed, v, psi6 in grid:
+        p = tmp_path / f"{start}{phi}_s{seed}.nc"
+        _fake_run(p, v * (1 + wobble), psi6=psi6)
+        cells.append(dict(start=start, phi=phi, force="40000", seed=str(seed)))
+        paths.append(str(p))
+    _, runs, table = merge_runs(cells, paths, Thresholds(), plate_area=256.0)
+    pair = lambda start: runs[(runs.start == start) & (runs.phi == 0.6)].eta.to_numpy()
+    r_dis, r_ord = (np.std(pair(s), ddof=1) / np.mean(pair(s)) for s in ("disordered", "ordered"))
+    floors = regime_floors(runs)
+    assert floors["disordered"][:2] == (pytest.approx(r_dis), 1) and floors["ordered"][:2] == (pytest.approx(r_ord), 1)
+    assert r_ord > 3 * r_dis and seed_scatter(runs)[1] == 2
+    for rows in (table, flow_table(runs)):
+        one = rows[rows.phi == 0.59].set_index("regime")
+        assert one.loc["disordered"].eta_sem == pytest.approx(r_dis * one.loc["disordered"].eta_mean)
+        assert one.loc["ordered"].eta_sem == pytest.approx(r_ord * one.loc["ordered"].eta_mean)
+    # no ordered cell of two seeds: the ordered one-seed cell falls back on both regimes' floor
+    keep = [i for i, g in enumerate(grid) if not (g[0] == "ordered" and g[2] == 2)]
+    _, runs, table = merge_runs([cells[i] for i in keep], [paths[i] for i in keep], Thresholds(), plate_area=256.0)
+    floors = regime_floors(runs)
+    assert floors["ordered"] == (pytest.approx(r_dis), 1, "both regimes")
+    lone = flow_table(runs).set_index(["regime", "phi"]).loc[("ordered", 0.59)]
+    assert lone.eta_sem == pytest.approx(r_dis * lone.eta_mean)
+
+
 def test_a_run_still_accelerating_is_transient_and_a_settled_one_is_not(tmp_path):
     t = np.linspace(0, 10, 201)
     rng = np.random.default_rng(0)

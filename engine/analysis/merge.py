@@ -8,7 +8,7 @@ eta; in the study's box it is the force on the plate. A run whose stationary par
 Per cell (viscosity.csv): the cell's regime, the most common among its runs, and eta over the
 runs of that regime, with an error that carries both the runs' own errors and the
 seed-to-seed scatter (the cell's own, or, where that is less or the cell has one run, the
-grid's pooled over its cells with two or more: seed_scatter); a cell is stationary when all
+grid's pooled over its cells of the same regime with two or more: regime_floors); a cell is stationary when all
 those runs are. Per flow (flows.csv, what the fits read): the same numbers over a cell's
 disordered runs and over its ordered runs, so that a cell whose seeds split keeps both branches.
 
@@ -211,14 +211,17 @@ def with_stress(table: pd.DataFrame, plate_area: float) -> pd.DataFrame:
     return table
 
 
-def seed_scatter(runs: pd.DataFrame) -> tuple[float, int]:
-    """The grid's relative seed-to-seed scatter of eta, pooled over its flows that have two or
-    more stationary runs: r^2 = sum (n_c - 1) s_c^2 / eta_c^2 / sum (n_c - 1) (s_c the scatter
-    of a flow's eta, eta_c their mean), and those degrees of freedom; (nan, 0) where no flow
-    has two. Seeds of one cell differ by more than their own errors (each seed has its own
-    packing and its own plates, and a small box keeps them apart for a whole run), so one run's
-    own error understates what another seed would give: r eta is every cell's floor."""
+def seed_scatter(runs: pd.DataFrame, regime: str | None = None) -> tuple[float, int]:
+    """The grid's relative seed-to-seed scatter of eta, pooled over its flows (of `regime`, or of
+    both flowing regimes) that have two or more stationary runs: r^2 = sum (n_c - 1) s_c^2 /
+    eta_c^2 / sum (n_c - 1) (s_c the scatter of a flow's eta, eta_c their mean), and those
+    degrees of freedom; (nan, 0) where no flow has two. Seeds of one cell differ by more than
+    their own errors (each seed has its own packing and its own plates, and a small box keeps
+    them apart for a whole run), so one run's own error understates what another seed would
+    give: r eta is every cell's floor."""
     ok = runs[(runs.status == "ok") & runs.regime.isin([DISORDERED, ORDERED]) & runs.stationary.astype(bool)]
+    if regime is not None:
+        ok = ok[ok.regime == regime]
     weighted, dof = 0.0, 0
     for _, g in ok.groupby(["start", "phi", "force", "regime"]):
         eta = g.eta.to_numpy(float)
@@ -226,6 +229,18 @@ def seed_scatter(runs: pd.DataFrame) -> tuple[float, int]:
             weighted += (len(eta) - 1) * float(np.var(eta, ddof=1)) / float(np.mean(eta)) ** 2
             dof += len(eta) - 1
     return (math.sqrt(weighted / dof), dof) if dof else (math.nan, 0)
+
+
+def regime_floors(runs: pd.DataFrame) -> dict[str, tuple[float, int, str]]:
+    """Each flowing regime's floor (seed_scatter): (r, dof, what it pools). Ordered flows wander
+    more between seeds than disordered ones, so each regime pools its own cells; a regime with
+    no cell of two stationary runs takes the floor pooled over both."""
+    both = seed_scatter(runs)
+    floors = {}
+    for regime in (DISORDERED, ORDERED):
+        own = seed_scatter(runs, regime)
+        floors[regime] = (*own, regime) if own[1] else (*both, "both regimes")
+    return floors
 
 
 def combine_seeds(values: np.ndarray, sem: np.ndarray, scatter: float = math.nan) -> tuple[float, float, str]:
@@ -248,8 +263,9 @@ def combine_seeds(values: np.ndarray, sem: np.ndarray, scatter: float = math.nan
 
 def _flow_numbers(same: pd.DataFrame, scatter: float) -> dict:
     """eta and v_shear over runs of one flowing regime: over the stationary ones, or, where
-    none is, over all of them (a transient number, flagged). `scatter`: the grid's pooled
-    relative seed scatter (the relative scatter of v_shear is that of eta, F / v_shear)."""
+    none is, over all of them (a transient number, flagged). `scatter`: the regime's floor,
+    the grid's pooled relative seed scatter (regime_floors; the relative scatter of v_shear is
+    that of eta, F / v_shear)."""
     settled = same[same.stationary.astype(bool)]
     used = settled if len(settled) else same
     eta, eta_sem, basis = combine_seeds(used.eta.to_numpy(float), used.eta_sem.to_numpy(float), scatter)
@@ -276,12 +292,12 @@ def _cells(runs: pd.DataFrame):
 def cell_table(runs: pd.DataFrame) -> pd.DataFrame:
     """One row per (start, phi, F) cell: its regime (regimes.cell_regime) and eta over the runs
     of that regime (viscosity.csv, the flow diagram's table)."""
-    rows, scatter = [], seed_scatter(runs)[0]
+    rows, floors = [], regime_floors(runs)
     for keys, g, ok in _cells(runs):
         regime = cell_regime(list(ok.regime)) if len(ok) else "failed"
         same = ok[(ok.regime == regime) & (regime != JAMMED)]
         mean = lambda col: float(ok[col].mean()) if len(ok) and ok[col].notna().any() else math.nan
-        numbers = _flow_numbers(same, scatter)
+        numbers = _flow_numbers(same, floors[regime][0] if regime in floors else math.nan)
         transient = numbers.pop("transient")
         rows.append({
             **keys,
@@ -305,7 +321,7 @@ def flow_table(runs: pd.DataFrame) -> pd.DataFrame:
     eta over that cell's runs of that regime. A cell whose seeds split between disordered and
     ordered flow has a row for each, so each branch's fit keeps its runs whatever the
     cell's majority is. n_ok counts the branch's runs, n_cell the cell's."""
-    rows, scatter = [], seed_scatter(runs)[0]
+    rows, floors = [], regime_floors(runs)
     for keys, _, ok in _cells(runs):
         for regime in (DISORDERED, ORDERED):
             same = ok[ok.regime == regime]
@@ -313,7 +329,7 @@ def flow_table(runs: pd.DataFrame) -> pd.DataFrame:
                 continue
             mean = lambda col: float(same[col].mean()) if same[col].notna().any() else math.nan
             rows.append({**keys, "regime": regime, "n_ok": len(same), "n_cell": len(ok),
-                         "seeds": " ".join(str(s) for s in same.seed), **_flow_numbers(same, scatter),
+                         "seeds": " ".join(str(s) for s in same.seed), **_flow_numbers(same, floors[regime][0]),
                          "t_end_max": float(same.t_end.max()), "t_transition_mean": mean("t_transition"),
                          "psi6_after": mean("psi6_after"), "S_k_after": mean("S_k_after"),
                          "S_peak_after": mean("S_peak_after"), "layer_spacing_after": mean("layer_spacing_after")})

@@ -1,7 +1,7 @@
 """Snakemake script: merge the run files into runs.nc, runs.csv, viscosity.csv and flows.csv."""
 import sys
 
-from engine.analysis.merge import flow_table, merge_runs, seed_scatter
+from engine.analysis.merge import flow_table, merge_runs, regime_floors
 from engine.analysis.regimes import Thresholds
 from engine.analysis.stationarity import Criteria
 
@@ -17,10 +17,10 @@ def main(cells, paths, regimes, stationarity, plate_area, out_runs, out_run_tabl
     print(f"merged {len(runs)} runs: {len(runs) - len(bad)} ok, {len(bad)} not", file=sys.stderr)
     for r in bad.itertuples():
         print(f"  {r.path}: {r.status}: {r.message}", file=sys.stderr)
-    scatter, dof = seed_scatter(runs)
-    print(f"seed scatter of eta, pooled over the cells with two or more stationary runs: {scatter:.3g} ({dof} degrees "
-          "of freedom), every cell's error floor" if dof else
-          "no cell has two stationary runs: a one-run cell's error is the run's own", file=sys.stderr)
+    for regime, (scatter, dof, pooled) in regime_floors(runs).items():
+        print(f"{regime} floor, the seed scatter of eta pooled over the cells ({pooled}) with two or more "
+              f"stationary runs: {scatter:.3g} ({dof} degrees of freedom)" if dof else
+              f"{regime}: no cell has two stationary runs, so a one-run cell's error is the run's own", file=sys.stderr)
     print(table[["start", "phi", "study_force", "regime", "stationary", "eta_mean", "eta_sem", "sem_basis"]].to_string(),
           file=sys.stderr)
     for r in table[table.transient != ""].itertuples():
