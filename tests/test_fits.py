@@ -56,7 +56,7 @@ def test_transient_and_jammed_cells_are_left_out_and_counted():
     fit = fit_bagnold(cells, 4e4)[0]
     assert fit["n_cells"] == 2 and fit["left_out"] == {"transient": 1, "jammed": 1}
     assert fit["alpha"] == pytest.approx(0.5, abs=0.1)
-    table = fits_table([fit], fit_divergence(cells, 0.5, 0.7), fit_ordered(cells))
+    table = fits_table({"bagnold": [fit], "divergence": fit_divergence(cells, 0.5, 0.7), "ordered": fit_ordered(cells)})
     assert table.left_out[0] == "1 jammed, 1 transient"
     assert table.dof[0] == 0                          # two cells, two parameters: the fit is exact
 

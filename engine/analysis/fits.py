@@ -166,7 +166,9 @@ def _left_out_text(d: dict) -> str:
     return ", ".join(f"{n} {why}" for why, n in sorted(d.get("left_out", {}).items())) or "none"
 
 
-def fits_table(bagnold: list[dict], divergence: dict, ordered: dict) -> pd.DataFrame:
+def fits_table(result: dict) -> pd.DataFrame:
+    """fit_all's result as a table (fits.csv): one row per fitted quantity."""
+    bagnold, divergence, ordered = result["bagnold"], result["divergence"], result["ordered"]
     rows = []
     row = lambda quantity, d, value, error, phi=math.nan, force=math.nan: {
         "quantity": quantity, "phi": phi, "study_force": force, "value": value, "error": error,
@@ -191,6 +193,5 @@ def fit_each_seed(runs: pd.DataFrame, fits: dict) -> pd.DataFrame:
     the Birge ratio carries the scatter between cells."""
     tables = []
     for seed, own in runs.groupby("seed", sort=True):
-        result = fit_all(flow_table(own), fits)
-        tables.append(fits_table(result["bagnold"], result["divergence"], result["ordered"]).assign(seed=seed))
+        tables.append(fits_table(fit_all(flow_table(own), fits)).assign(seed=seed))
     return pd.concat(tables, ignore_index=True)

@@ -90,7 +90,7 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
     else:
         print(f"no Fig. 2: the sections' run {name} is not there yet", file=sys.stderr)
     fits = fit_all(flows, cfg["fits"])
-    fits_table(fits["bagnold"], fits["divergence"], fits["ordered"]).to_csv(os.path.join(out, "fits.csv"), index=False)
+    fits_table(fits).to_csv(os.path.join(out, "fits.csv"), index=False)
     # each seed's walls alone: how far a pair of plates moves b, phi_c and the exponents
     fit_each_seed(runs, cfg["fits"]).to_csv(os.path.join(out, "fits_per_seed.csv"), index=False)
     figures.fig_eta_force(flows, fits, os.path.join(out, "fig3_eta_force"))

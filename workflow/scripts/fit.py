@@ -12,7 +12,7 @@ def main(flow_table, fits, out_json, out_table):
     result = fit_all(pd.read_csv(flow_table), fits)
     with open(out_json, "w") as fh:
         json.dump(result, fh, indent=2)
-    table = fits_table(result["bagnold"], result["divergence"], result["ordered"])
+    table = fits_table(result)
     table.to_csv(out_table, index=False)
     print(table.to_string(), file=sys.stderr)
 
