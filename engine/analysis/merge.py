@@ -8,9 +8,10 @@ eta; in the study's box it is the force on the plate. A run whose stationary par
 Per cell (viscosity.csv): the cell's regime, the most common among its runs, and eta over the
 runs of that regime, with an error that carries both the runs' own errors and the
 seed-to-seed scatter (the cell's own, or, where that is less or the cell has one run, the
-grid's pooled over its cells of the same regime with two or more: regime_floors); a cell is stationary when all
-those runs are. Per flow (flows.csv, what the fits read): the same numbers over a cell's
-disordered runs and over its ordered runs, so that a cell whose seeds split keeps both branches.
+grid's pooled over its cells of the same regime with two or more: regime_floors); a cell is
+stationary when all those runs are. Per flow (flows.csv, what the fits read): the same
+numbers over a cell's disordered runs and over its ordered runs, so that a cell whose seeds
+split keeps both branches.
 
 A run file that is missing, unreadable or marked unpackable is reported and skipped; the
 merge itself goes on.
