@@ -219,7 +219,7 @@ def seed_scatter(runs: pd.DataFrame, regime: str | None = None) -> tuple[float, 
     degrees of freedom; (nan, 0) where no flow has two. Seeds of one cell differ by more than
     their own errors (each seed has its own packing and its own plates, and a small box keeps
     them apart for a whole run), so one run's own error understates what another seed would
-    give: r eta is every cell's floor."""
+    give: r eta is a cell's floor (regime_floors says which r)."""
     ok = runs[(runs.status == "ok") & runs.regime.isin([DISORDERED, ORDERED]) & runs.stationary.astype(bool)]
     if regime is not None:
         ok = ok[ok.regime == regime]
