@@ -1,10 +1,13 @@
 """The fits recover known exponents and phi_c from synthetic cells with known errors, use
 stationary cells only, and say what they left out."""
+import math
+
 import numpy as np
 import pandas as pd
 import pytest
 
-from engine.analysis.fits import fit_all, fit_bagnold, fit_divergence, fit_each_seed, fit_ordered, fits_table
+from engine.analysis.fits import (fit_all, fit_bagnold, fit_divergence, fit_divergence_shifted, fit_each_seed,
+                                  fit_ordered, fits_table)
 from engine.analysis.merge import flow_table, merge_runs
 from engine.analysis.regimes import Thresholds
 from test_merge import _fake_run
@@ -108,3 +111,51 @@ def test_each_seeds_grid_is_fitted_alone(tmp_path):
         assert mine.loc["b (eta ~ (phi_c - phi)^-b)", "n_cells"] == 4
     pooled = fit_all(flow_table(runs), fits)["divergence"]["phi_c"][0]["phi_c"]
     assert phi_c[1] + 1e-3 < pooled < phi_c[2] - 1e-3
+
+
+def _shifted_grid(tmp_path, grid):
+    """Runs of a disordered start on eta = 30 (phi_c(F) + d_seed - phi)^-0.8; grid: (seed, phi,
+    F) -> d_seed. Returns merge_runs' per-run table."""
+    wobble = 1 + 0.002 * np.sin(np.linspace(0, 60, 201))
+    phi_c = {1e4: 0.61, 4e4: 0.62}
+    cells, paths = [], []
+    for (seed, phi, force), shift in grid.items():
+        p = tmp_path / f"phi{phi}_F{force:g}_s{seed}.nc"
+        _fake_run(p, force / (30.0 * (phi_c[force] + shift - phi) ** -0.8) * wobble, force=force)
+        cells.append(dict(start="disordered", phi=f"{phi:.3f}", force=f"{force:g}", seed=str(seed)))
+        paths.append(str(p))
+    return merge_runs(cells, paths, Thresholds(), plate_area=256.0)[1], phi_c
+
+
+def test_the_seed_shift_fit_gives_back_each_seeds_walls(tmp_path):
+    """Seeds 1 and 2 over a grid, seed 3 at one cell near phi_c; their walls shift phi_c by
+    -0.003, 0 and +0.003 (mean 0). The fit gives back every shift, b and phi_c(F), and with
+    the walls modelled it knows b far better than the pooled fit, whose one relative floor
+    (large, from the cell near phi_c) it spreads over every cell."""
+    shifts = {1: -0.003, 2: 0.0, 3: 0.003}
+    grid = {(seed, phi, f): shifts[seed] for seed in (1, 2) for phi in (0.57, 0.58, 0.59, 0.60) for f in (1e4, 4e4)}
+    grid[(3, 0.60, 4e4)] = shifts[3]
+    runs, phi_c = _shifted_grid(tmp_path, grid)
+    fits = {"bagnold_max_study_force": 1e4, "phi_min": 0.5, "phi_max": 0.7}
+    fit = fit_divergence_shifted(runs, fits["phi_min"], fits["phi_max"])
+    assert fit["status"] == "ok" and fit["n_seeds"] == 3 and fit["n_cells"] == 17
+    assert fit["b"] == pytest.approx(0.8, abs=0.01)
+    for c in fit["phi_c"]:
+        assert c["phi_c"] == pytest.approx(phi_c[c["study_force"]], abs=3e-4)
+        assert c["phi_c_err"] == pytest.approx(math.hypot(c["phi_c_err_fit"], fit["shift_sd"] / math.sqrt(3)))
+    for d in fit["shifts"]:
+        assert d["shift"] == pytest.approx(shifts[d["seed"]], abs=3e-4)
+    assert fit["shift_sd"] == pytest.approx(0.003, rel=0.1)
+    assert [d["n_runs"] for d in fit["shifts"]] == [8, 8, 1]
+    pooled = fit_divergence(flow_table(runs), fits["phi_min"], fits["phi_max"])
+    assert fit["b_err"] < pooled["b_err"] / 5
+    table = fits_table(fit_all(flow_table(runs), fits, runs)).set_index("quantity")
+    assert table.loc["d_seed (the seed's shift of phi_c)", "seed"].tolist() == [1, 2, 3]
+    assert table.loc["sd of d_seed", "value"] == pytest.approx(fit["shift_sd"])
+
+
+def test_the_seed_shift_fit_needs_two_seeds(tmp_path):
+    runs, _ = _shifted_grid(tmp_path, {(1, phi, 4e4): 0.0 for phi in (0.57, 0.58, 0.59)})
+    fit = fit_divergence_shifted(runs, 0.5, 0.7)
+    assert fit["status"] == "needs stationary disordered runs of >= 2 seeds, has 1"
+    assert fit_divergence(flow_table(runs), 0.5, 0.7)["status"] == "ok"

@@ -112,7 +112,7 @@ def test_end_to_end_tiny_config(workdir):
     n_flowing = cells.n_disordered.sum() + cells.n_ordered.sum()
     assert flows.n_ok.sum() == n_flowing and set(flows.regime) <= {"disordered", "ordered"}
     fits = json.loads((res / "fits" / "fits.json").read_text())
-    assert {"bagnold", "divergence", "ordered"} <= set(fits)
+    assert {"bagnold", "divergence", "ordered", "divergence_shifted"} <= set(fits)
     for name in ["fig1_vshear", "fig1_order", "fig1_profiles", "fig2_sections", "fig3_eta_force", "fig4_collapse",
                  "fig5_eta_sk_phi", "fig5_flow_diagram"]:
         for ext in ["png", "pdf"]:

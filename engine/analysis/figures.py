@@ -283,20 +283,20 @@ def fig_eta_force(cells: pd.DataFrame, fits: dict, stem: str) -> None:
     _save(fig, stem)
 
 
-def fig_collapse(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
-    """Fig. 4: eta / A(F) against phi_c(F) - phi for every F (the stationary disordered flows
-    of the flows table, the fit's); inset phi_c(F)."""
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+def _collapse_panel(ax, flows: pd.DataFrame, divergence: dict, title: str) -> None:
+    """eta / A(F) against each flow's distance to its phi_c: phi_c(F) - phi, or, where the fit
+    has seed shifts (flows then carry a `seed` column), phi_c(F) + d_seed - phi."""
     if divergence.get("status") != "ok":
         _note(ax, "no divergence fit:\n" + divergence.get("status", ""))
-        _save(fig, stem)
+        ax.set_title(title)
         return
     b = divergence["b"]
-    dis = cells[(cells.start == "disordered") & (cells.regime == DISORDERED) & cells.stationary.astype(bool)]
+    dis = flows[(flows.start == "disordered") & (flows.regime == DISORDERED) & flows.stationary.astype(bool)]
+    shift = {d["seed"]: d["shift"] for d in divergence.get("shifts", [])}
     gaps = []
     for c in divergence["phi_c"]:
         g = dis[np.isclose(dis.study_force, c["study_force"])]
-        gap = c["phi_c"] - g.phi
+        gap = c["phi_c"] + (g.seed.map(shift).fillna(0.0) if shift else 0.0) - g.phi
         gaps.extend(gap)
         ax.errorbar(gap, g.eta_mean / c["A"], yerr=g.eta_sem.fillna(0) / c["A"], fmt="o", ms=4, capsize=2,
                     label=f"F = {c['study_force']:g}")
@@ -304,9 +304,10 @@ def fig_collapse(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
     if len(gaps):
         x = np.geomspace(gaps.min(), gaps.max(), 20)
         ax.plot(x, x ** -b, "k--", lw=1, label=rf"$(\phi_c-\phi)^{{-b}}$, b = {b:.2f} ± {divergence['b_err']:.2f}")
-    ax.set(xscale="log", yscale="log", xlabel=r"$\phi_c(F) - \phi$", ylabel=r"$\eta / A(F)$",
-           title="Divergence of the viscosity (stationary cells)")
-    ax.legend(loc="lower left")
+    xlabel = r"$\phi_c(F) + d_{seed} - \phi$" if shift else r"$\phi_c(F) - \phi$"
+    ax.set(xscale="log", yscale="log", xlabel=xlabel, ylabel=r"$\eta / A(F)$", title=title)
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.legend(loc="lower left", fontsize=8)
     ins = ax.inset_axes([0.62, 0.6, 0.34, 0.34])
     pc = pd.DataFrame(divergence["phi_c"])
     ins.errorbar(pc.study_force, pc.phi_c, yerr=pc.phi_c_err, fmt="s-", ms=3, capsize=2)
@@ -315,6 +316,18 @@ def fig_collapse(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
     ins.set_xlabel("F (study's plate)", fontsize=7)
     ins.set_ylabel(r"$\phi_c$", fontsize=7)
     ins.tick_params(labelsize=6)
+
+
+def fig_collapse(cells: pd.DataFrame, divergence: dict, stem: str, runs: pd.DataFrame | None = None,
+                 shifted: dict | None = None) -> None:
+    """Fig. 4: eta / A(F) against phi_c(F) - phi for every F (the stationary disordered flows
+    of the flows table, the fit's); inset phi_c(F). Given each seed's flows (fits.seed_flows)
+    and the fit with seed shifts, a second panel draws every run at its own seed's phi_c."""
+    both = runs is not None and shifted is not None
+    fig, axes = plt.subplots(1, 2 if both else 1, figsize=(11, 4.5) if both else (6, 4.5), squeeze=False)
+    _collapse_panel(axes[0, 0], cells, divergence, "Divergence of the viscosity (stationary cells)")
+    if both:
+        _collapse_panel(axes[0, 1], runs, shifted, "Each seed's walls as a shift of phi_c (runs)")
     _save(fig, stem)
 
 

@@ -5,6 +5,8 @@
 - Divergence: one joint fit eta = A(F) (phi_c(F) - phi)^(-b) over disordered-flow cells
   with phi in [phi_min, phi_max], b shared by every F.
 - Ordered flow: eta = C F^alpha over ordered-flow cells (all phi together).
+- Divergence with seed shifts (given the per-run table): the same joint fit over every
+  stationary disordered run, each seed's walls shifting phi_c by d_seed (fit_divergence_shifted).
 
 Input: the per-cell table of merge.py. F is the study's force, the force on its 16 x 16
 plate at the cell's shear stress (column `study_force`), so that fits from boxes of other
@@ -39,25 +41,25 @@ def _log_sigma(cells: pd.DataFrame) -> np.ndarray:
 
 
 def _weighted_fit(residual, q0, lo, hi, n_points):
-    """Least squares of residual(q) (already divided by the errors): best q and its errors,
-    scaled by sqrt(chi^2 / dof) where that exceeds 1. With no degree of freedom left the
-    errors are those the data's own errors give."""
+    """Least squares of residual(q) (already divided by the errors): best q and its covariance,
+    scaled by chi^2 / dof where that exceeds 1. With no degree of freedom left the covariance
+    is the one the data's own errors give."""
     r = least_squares(residual, q0, bounds=(lo, hi))
     dof = n_points - len(q0)
     chi2 = float(np.sum(r.fun ** 2))
     try:
-        cov = np.linalg.inv(r.jac.T @ r.jac)
-        err = np.sqrt(np.diag(cov) * (max(1.0, chi2 / dof) if dof > 0 else 1.0))
+        cov = np.linalg.inv(r.jac.T @ r.jac) * (max(1.0, chi2 / dof) if dof > 0 else 1.0)
     except np.linalg.LinAlgError:
-        err = np.full(len(q0), math.nan)
-    return r.x, err, chi2, dof
+        cov = np.full((len(q0), len(q0)), math.nan)
+    return r.x, cov, chi2, dof
 
 
 def _line(force, eta, sigma) -> dict:
     """log eta = log C + alpha log F, weighted."""
     x, y = np.log(force), np.log(eta)
-    q, err, chi2, dof = _weighted_fit(lambda q: (q[0] + q[1] * x - y) / sigma,
+    q, cov, chi2, dof = _weighted_fit(lambda q: (q[0] + q[1] * x - y) / sigma,
                                       np.array([y.mean(), 0.5]), -np.inf, np.inf, len(x))
+    err = np.sqrt(np.diag(cov))
     return {"alpha": float(q[1]), "alpha_err": float(err[1]), "log_C": float(q[0]), "chi2": chi2, "dof": dof}
 
 
@@ -110,30 +112,41 @@ def fit_ordered(cells: pd.DataFrame) -> dict:
     return {**res, "status": "ok", **_line(g.study_force.to_numpy(float), g.eta_mean.to_numpy(float), _log_sigma(g))}
 
 
-def _joint(cells: pd.DataFrame, forces: list[float]):
-    """Weighted least squares in log eta for q = (b, log A(F)..., phi_c(F)...):
-    (q, errors, chi^2, degrees of freedom)."""
+def _joint(cells: pd.DataFrame, forces: list[float], seeds: list = ()):
+    """Weighted least squares in log eta for q = (b, log A(F)..., phi_c(F)..., d(seed)...):
+    (q, covariance, chi^2, degrees of freedom). With `seeds` (a `seed` column in `cells`),
+    each seed's walls shift its phi_c to phi_c(F) + d_seed, the same shift at every F; the
+    shifts sum to zero, so phi_c(F) is the seeds' mean, and q holds the shifts of every seed
+    but the first (whose shift is minus their sum)."""
     idx = {f: k for k, f in enumerate(forces)}
     k_of = cells.study_force.map(idx).to_numpy()
+    s_of = cells.seed.map({s: j for j, s in enumerate(seeds)}).to_numpy() if len(seeds) else np.zeros(len(cells), int)
     phi = cells.phi.to_numpy(float)
     y = np.log(cells.eta_mean.to_numpy(float))
     sigma = _log_sigma(cells)
-    nf = len(forces)
+    nf, nd = len(forces), max(len(seeds) - 1, 0)
     phi_max = np.array([phi[k_of == k].max() for k in range(nf)])
 
     def residual(q):
-        b, log_a, phi_c = q[0], q[1:1 + nf], q[1 + nf:]
-        gap = np.maximum(phi_c[k_of] - phi, 1e-12)
+        b, log_a, phi_c, d = q[0], q[1:1 + nf], q[1 + nf:1 + 2 * nf], q[1 + 2 * nf:]
+        shift = np.concatenate([[-d.sum()], d])
+        gap = np.maximum(phi_c[k_of] + shift[s_of] - phi, 1e-12)
         return (log_a[k_of] - b * np.log(gap) - y) / sigma
 
-    q0 = np.concatenate([[0.8], [y[k_of == k].mean() + 0.8 * np.log(0.03) for k in range(nf)], phi_max + 0.03])
-    lo = np.concatenate([[0.01], np.full(nf, -np.inf), phi_max + 1e-4])
-    hi = np.concatenate([[10.0], np.full(nf, np.inf), np.full(nf, 0.9)])
+    # a shifted seed may sit closer to its phi_c than the seeds' mean does: let phi_c(F) fall below
+    # the densest cell by at most the largest shift allowed
+    slack = 0.05 if nd else 0.0
+    q0 = np.concatenate([[0.8], [y[k_of == k].mean() + 0.8 * np.log(0.03) for k in range(nf)], phi_max + 0.03,
+                         np.zeros(nd)])
+    lo = np.concatenate([[0.01], np.full(nf, -np.inf), phi_max + 1e-4 - slack, np.full(nd, -slack)])
+    hi = np.concatenate([[10.0], np.full(nf, np.inf), np.full(nf, 0.9), np.full(nd, slack)])
     q0 = np.clip(q0, lo + 1e-9, hi - 1e-9)
     return _weighted_fit(residual, q0, lo, hi, len(y))
 
 
-def fit_divergence(cells: pd.DataFrame, phi_min: float, phi_max: float) -> dict:
+def _divergence_data(cells: pd.DataFrame, phi_min: float, phi_max: float):
+    """The stationary disordered flows (disordered start) in [phi_min, phi_max] at the forces
+    with >= 3 phi, those forces, and what was left out with why; forces [] if there are none."""
     in_window = lambda c: (c.phi >= phi_min) & (c.phi <= phi_max)
     data, left_out = _select(cells, DISORDERED, "disordered", in_window)
     counts = data.groupby("study_force").phi.nunique()
@@ -141,25 +154,72 @@ def fit_divergence(cells: pd.DataFrame, phi_min: float, phi_max: float) -> dict:
     few = data[~data.study_force.isin(forces)]
     if len(few):
         left_out["fewer than 3 phi at its force"] = int(len(few))
-    data = data[data.study_force.isin(forces)]
-    res = {"n_cells": int(len(data)), "left_out": left_out, "window": [phi_min, phi_max]}
+    res = {"n_cells": int(len(data) - len(few)), "left_out": left_out, "window": [phi_min, phi_max]}
     if not forces:
-        return {**res, "status": f"needs stationary disordered flow at >= 3 phi in [{phi_min:g}, {phi_max:g}] "
-                                 f"at some force; has {({float(f): int(n) for f, n in counts.items()})}"}
-    q, err, chi2, dof = _joint(data, forces)
-    nf = len(forces)
+        res["status"] = (f"needs stationary disordered flow at >= 3 phi in [{phi_min:g}, {phi_max:g}] "
+                         f"at some force; has {({float(f): int(n) for f, n in counts.items()})}")
+    return data[data.study_force.isin(forces)], forces, res
+
+
+def fit_divergence(cells: pd.DataFrame, phi_min: float, phi_max: float) -> dict:
+    data, forces, res = _divergence_data(cells, phi_min, phi_max)
+    if not forces:
+        return res
+    q, cov, chi2, dof = _joint(data, forces)
+    err, nf = np.sqrt(np.diag(cov)), len(forces)
     return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]),
             "phi_c": [{"study_force": f, "phi_c": float(q[1 + nf + k]), "phi_c_err": float(err[1 + nf + k]),
                        "A": math.exp(q[1 + k])} for k, f in enumerate(forces)],
             "chi2": chi2, "dof": dof}
 
 
-def fit_all(flows: pd.DataFrame, fits: dict) -> dict:
-    """Every fit over the flows table, with the config's `fits` section (fits.json)."""
-    return {"bagnold": fit_bagnold(flows, fits["bagnold_max_study_force"]),
-            "bagnold_max_study_force": fits["bagnold_max_study_force"],
-            "divergence": fit_divergence(flows, fits["phi_min"], fits["phi_max"]),
-            "ordered": fit_ordered(flows)}
+def seed_flows(runs: pd.DataFrame) -> pd.DataFrame:
+    """Each seed's flows table (merge.flow_table of its runs alone: each flow one run, with
+    that run's own error), stacked, with a `seed` column."""
+    return pd.concat([flow_table(own).assign(seed=seed) for seed, own in runs.groupby("seed", sort=True)],
+                     ignore_index=True)
+
+
+def fit_divergence_shifted(runs: pd.DataFrame, phi_min: float, phi_max: float) -> dict:
+    """The joint divergence fit over every stationary disordered run, each weighed by its own
+    error, with each seed's walls as a shift of phi_c: eta = A(F) (phi_c(F) + d_seed - phi)^(-b),
+    the d summing to zero over the seeds (fit_divergence's model, but a pair of walls moves
+    phi_c instead of scattering every cell by one relative floor: a shift of 0.001 moves eta by
+    2 % far from phi_c and by 10 % near it). phi_c_err adds to the fit's error the walls'
+    own, sd(d) / sqrt(n_seeds), for phi_c(F) is the mean over the seeds' walls."""
+    data, forces, res = _divergence_data(seed_flows(runs), phi_min, phi_max)
+    seeds = sorted(data.seed.unique()) if forces else []
+    res = {**res, "n_seeds": len(seeds)}
+    if not forces or len(seeds) < 2:
+        return {**res, "status": res.get("status", f"needs stationary disordered runs of >= 2 seeds, has {len(seeds)}")}
+    q, cov, chi2, dof = _joint(data, forces, seeds)
+    nf, nd = len(forces), len(seeds) - 1
+    # the shifts of all seeds from the q's (d_first = -sum of the others) and their covariance
+    to_shift = np.vstack([-np.ones(nd), np.eye(nd)])
+    shift = to_shift @ q[1 + 2 * nf:]
+    shift_err = np.sqrt(np.diag(to_shift @ cov[1 + 2 * nf:, 1 + 2 * nf:] @ to_shift.T))
+    shift_sd = float(np.std(shift, ddof=1))
+    err = np.sqrt(np.diag(cov))
+    walls = shift_sd / math.sqrt(len(seeds))
+    return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]),
+            "phi_c": [{"study_force": f, "phi_c": float(q[1 + nf + k]),
+                       "phi_c_err": math.hypot(float(err[1 + nf + k]), walls), "phi_c_err_fit": float(err[1 + nf + k]),
+                       "A": math.exp(q[1 + k])} for k, f in enumerate(forces)],
+            "shifts": [{"seed": int(s), "shift": float(shift[j]), "shift_err": float(shift_err[j]),
+                        "n_runs": int((data.seed == s).sum())} for j, s in enumerate(seeds)],
+            "shift_sd": shift_sd, "chi2": chi2, "dof": dof}
+
+
+def fit_all(flows: pd.DataFrame, fits: dict, runs: pd.DataFrame | None = None) -> dict:
+    """Every fit over the flows table, with the config's `fits` section (fits.json); given the
+    per-run table as well, the divergence fit with the walls as seed shifts."""
+    result = {"bagnold": fit_bagnold(flows, fits["bagnold_max_study_force"]),
+              "bagnold_max_study_force": fits["bagnold_max_study_force"],
+              "divergence": fit_divergence(flows, fits["phi_min"], fits["phi_max"]),
+              "ordered": fit_ordered(flows)}
+    if runs is not None:
+        result["divergence_shifted"] = fit_divergence_shifted(runs, fits["phi_min"], fits["phi_max"])
+    return result
 
 
 def _left_out_text(d: dict) -> str:
@@ -170,8 +230,8 @@ def fits_table(result: dict) -> pd.DataFrame:
     """fit_all's result as a table (fits.csv): one row per fitted quantity."""
     bagnold, divergence, ordered = result["bagnold"], result["divergence"], result["ordered"]
     rows = []
-    row = lambda quantity, d, value, error, phi=math.nan, force=math.nan: {
-        "quantity": quantity, "phi": phi, "study_force": force, "value": value, "error": error,
+    row = lambda quantity, d, value, error, phi=math.nan, force=math.nan, seed=math.nan: {
+        "quantity": quantity, "phi": phi, "study_force": force, "seed": seed, "value": value, "error": error,
         "n_cells": d.get("n_cells", 0), "dof": d.get("dof", math.nan), "left_out": _left_out_text(d),
         "status": d["status"]}
     for b in bagnold:
@@ -184,6 +244,17 @@ def fits_table(result: dict) -> pd.DataFrame:
         rows.append(row("phi_c(F)", divergence, c["phi_c"], c["phi_c_err"], force=c["study_force"]))
     rows.append(row("alpha (ordered, eta ~ F^alpha)", ordered, ordered.get("alpha", math.nan),
                     ordered.get("alpha_err", math.nan)))
+    shifted = result.get("divergence_shifted")
+    if shifted is not None:
+        ok = shifted["status"] == "ok"
+        rows.append(row("b, seed shifts (eta ~ (phi_c + d_seed - phi)^-b)", shifted, shifted.get("b", math.nan),
+                        shifted.get("b_err", math.nan)))
+        for c in shifted["phi_c"] if ok else []:
+            rows.append(row("phi_c(F), seeds' mean", shifted, c["phi_c"], c["phi_c_err"], force=c["study_force"]))
+        for d in shifted["shifts"] if ok else []:
+            rows.append(row("d_seed (the seed's shift of phi_c)", shifted, d["shift"], d["shift_err"], seed=d["seed"]))
+        if ok:
+            rows.append(row("sd of d_seed", shifted, shifted["shift_sd"], math.nan))
     return pd.DataFrame(rows)
 
 
@@ -193,5 +264,5 @@ def fit_each_seed(runs: pd.DataFrame, fits: dict) -> pd.DataFrame:
     the Birge ratio carries the scatter between cells."""
     tables = []
     for seed, own in runs.groupby("seed", sort=True):
-        tables.append(fits_table(fit_all(flow_table(own), fits)).assign(seed=seed))
+        tables.append(fits_table(fit_all(flow_table(own), fits)).drop(columns="seed").assign(seed=seed))
     return pd.concat(tables, ignore_index=True)

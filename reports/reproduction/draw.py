@@ -22,7 +22,7 @@ import xarray as xr
 import yaml
 
 from engine.analysis import figures
-from engine.analysis.fits import fit_all, fit_each_seed, fits_table
+from engine.analysis.fits import fit_all, fit_each_seed, fits_table, seed_flows
 from engine.analysis.merge import RUN_COLUMNS_SHOWN, flow_table, merge_runs
 from engine.analysis.regimes import Thresholds
 from engine.analysis.stationarity import Criteria
@@ -89,12 +89,13 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
         figures.fig_sections(xr.load_dataset(section[0]), os.path.join(out, "fig2_sections"))
     else:
         print(f"no Fig. 2: the sections' run {name} is not there yet", file=sys.stderr)
-    fits = fit_all(flows, cfg["fits"])
+    fits = fit_all(flows, cfg["fits"], runs)
     fits_table(fits).to_csv(os.path.join(out, "fits.csv"), index=False)
     # each seed's walls alone: how far a pair of plates moves b, phi_c and the exponents
     fit_each_seed(runs, cfg["fits"]).to_csv(os.path.join(out, "fits_per_seed.csv"), index=False)
     figures.fig_eta_force(flows, fits, os.path.join(out, "fig3_eta_force"))
-    figures.fig_collapse(flows, fits["divergence"], os.path.join(out, "fig4_collapse"))
+    figures.fig_collapse(flows, fits["divergence"], os.path.join(out, "fig4_collapse"), seed_flows(runs),
+                         fits["divergence_shifted"])
     figures.fig_eta_sk_phi(table, 100000, os.path.join(out, "fig5_eta_sk_phi_F100000"))
     figures.fig_flow_diagram(table, fits["divergence"], os.path.join(out, "fig5_flow_diagram"))
     for pdf in glob.glob(os.path.join(out, "*.pdf")):     # the PNGs are the report's; PDFs stay out of git

@@ -30,6 +30,7 @@ rule merge:
 rule fit:
     input:
         flows="results/tables/flows.csv",
+        runs="results/tables/runs.csv",
     output:
         json="results/fits/fits.json",
         table=report("results/fits/fits.csv", caption="../report/fits.rst", category="Tables"),

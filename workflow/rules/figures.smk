@@ -96,6 +96,7 @@ rule fig_eta_force:
 rule fig_collapse:
     input:
         cells="results/tables/flows.csv",
+        runs="results/tables/runs.csv",
         fits="results/fits/fits.json",
     output:
         **figure_outputs("fig4_collapse", "fig4.rst"),

@@ -6,6 +6,7 @@ import pandas as pd
 import xarray as xr
 
 from engine.analysis import figures
+from engine.analysis.fits import seed_flows
 
 
 def main(figure, inputs, options, png):
@@ -23,7 +24,8 @@ def main(figure, inputs, options, png):
     elif figure == "eta_force":
         figures.fig_eta_force(cells, fits, stem)
     elif figure == "collapse":
-        figures.fig_collapse(cells, fits["divergence"], stem)
+        figures.fig_collapse(cells, fits["divergence"], stem, seed_flows(pd.read_csv(inputs["runs"])),
+                             fits["divergence_shifted"])
     elif figure == "eta_sk_phi":
         figures.fig_eta_sk_phi(cells, options["study_force"], stem)
     elif figure == "flow_diagram":
