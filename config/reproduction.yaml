@@ -14,8 +14,9 @@
 # taken ahead by asking for its file. A flowing run takes 3-20 min per 100 t on one core of
 # this project's machine (1.6-3.2 s per t in the third session, 11.6 s in the fourth). The campaign's
 # state goes from one session's machine to the next through reports/reproduction/state.py.
-# The next grid points: the phi scan below 0.593 (config/reproduction_phi_scan.yaml, its own
-# directory), then seed 3.
+# The phi scan below 0.593 is config/reproduction_phi_scan.yaml (its own directory). 0.608 at
+# F = 4e4, the study's delayed jump, has two more seeds (extra_seeds): the seeds' walls shift
+# phi_c by a few thousandths, and there that moves eta by tens of percent.
 grid:
   phi: [0.593, 0.608, 0.614]
   study_force: [4000, 10000, 40000, 100000]
@@ -23,6 +24,8 @@ grid:
   ordered_starts:
     phi: [0.593, 0.608, 0.614]
     study_force: [4000, 10000, 40000, 100000]
+  extra_seeds:
+    - {phi: [0.608], study_force: [40000], seeds: [3, 4]}
 engine:
   reading: mid-h0.35
   lx: 16

@@ -42,12 +42,28 @@ def test_dry_run_plans_every_cell(workdir, configfile):
     o = g.get("ordered_starts", {})
     n_forces = lambda section: max((len(section.get(k, [])) for k in ("force", "stress", "study_force")), default=0)
     expected = len(g["seeds"]) * (len(g["phi"]) * n_forces(g) + len(o.get("phi", [])) * n_forces(o))
+    # the shipped configs' extra seeds are seeds the grid does not run
+    expected += sum(len(e["phi"]) * n_forces(e) * len(set(e["seeds"]) - set(g["seeds"])) for e in g.get("extra_seeds", []))
     r = _smk(workdir, "-n", "--configfile", configfile)
     assert r.returncode == 0, r.stderr
     counts = _planned(r.stdout)
     assert counts["simulate"] == expected
     # merge, fit, 8 figures and `all`
     assert counts["merge"] == counts["fit"] == 1 and counts["total"] == expected + 11
+
+
+def test_extra_seeds_add_their_cells_once(workdir):
+    """grid.extra_seeds: seeds 2 and 3 more of (0.6, F = 2000), and seed 5 of its ordered start;
+    seed 2 is the grid's already, so three runs are added, not four."""
+    cfg = yaml.safe_load((workdir / "config" / "tiny.yaml").read_text())
+    cfg["grid"]["extra_seeds"] = [{"phi": [0.6], "force": [2000], "seeds": [2, 3]},
+                                  {"phi": [0.6], "force": [2000], "seeds": [5], "start": "ordered"}]
+    (workdir / "config" / "extra.yaml").write_text(yaml.safe_dump(cfg))
+    r = _smk(workdir, "-n", "--configfile", "config/extra.yaml")
+    assert r.returncode == 0, r.stderr
+    assert _planned(r.stdout)["simulate"] == 3 * 2 * 2 + 1 * 1 * 2 + 2
+    for run in ["disordered/phi0.600_F2000_seed3", "ordered/phi0.600_F2000_seed5"]:
+        assert f"results/runs/{run}.nc" in r.stdout
 
 
 def test_the_stage_overlays_set_a_campaign_runs_t_max_and_snapshots(workdir):
@@ -87,6 +103,7 @@ def test_paper_grid_size():
     (lambda c: c["engine"].update(dt=0.01), "0.01"),
     (lambda c: c["grid"].update(study_force=[1000]), "is not valid under any of the given schemas"),
     (lambda c: c["stationarity"].update(min_fraction=2), "min_fraction"),
+    (lambda c: c["grid"].update(extra_seeds=[{"phi": [0.6], "force": [2000]}]), "'seeds' is a required property"),
 ])
 def test_bad_config_stops_before_any_job(workdir, edit, word):
     cfg = yaml.safe_load((workdir / "config" / "tiny.yaml").read_text())

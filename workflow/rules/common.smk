@@ -43,7 +43,8 @@ RUN_PATTERN = "results/runs/{start}/phi{phi}_F{force}_seed{seed}.nc"
 
 
 def grid_cells():
-    """Every (start, phi, force, seed) of the config, as dicts of formatted wildcards."""
+    """Every (start, phi, force, seed) of the config, as dicts of formatted wildcards: the
+    grid's, its ordered starts' and its extra seeds'."""
     g = config["grid"]
     cells = []
     for phi, force, seed in itertools.product(g["phi"], box_forces(g), g["seeds"]):
@@ -51,6 +52,11 @@ def grid_cells():
     o = g.get("ordered_starts") or {}
     for phi, force, seed in itertools.product(o.get("phi", []), box_forces(o), g["seeds"]):
         cells.append(dict(start="ordered", phi=fmt_phi(phi), force=fmt_force(force), seed=str(seed)))
+    for extra in g.get("extra_seeds", []):
+        for phi, force, seed in itertools.product(extra["phi"], box_forces(extra), extra["seeds"]):
+            cell = dict(start=extra.get("start", "disordered"), phi=fmt_phi(phi), force=fmt_force(force), seed=str(seed))
+            if cell not in cells:
+                cells.append(cell)
     return cells
 
 

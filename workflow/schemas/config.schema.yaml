@@ -55,6 +55,32 @@ properties:
           force: {$ref: "#/$defs/force_list"}
           stress: {$ref: "#/$defs/force_list"}
           study_force: {$ref: "#/$defs/force_list"}
+      extra_seeds:
+        description: >
+          more seeds for chosen cells (phi x force, from the `start` given), beyond the grid's
+          `seeds`: where seeds scatter most (near phi_c, where a pair of walls shifts the
+          viscosity by tens of percent) or a rare event is watched for; a cell already in the
+          grid is not planned twice
+        type: array
+        default: []
+        items:
+          type: object
+          additionalProperties: false
+          required: [phi, seeds]
+          $ref: "#/$defs/forces"
+          properties:
+            phi:
+              type: array
+              minItems: 1
+              items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.74}
+            force: {$ref: "#/$defs/force_list", minItems: 1}
+            stress: {$ref: "#/$defs/force_list", minItems: 1}
+            study_force: {$ref: "#/$defs/force_list", minItems: 1}
+            seeds:
+              type: array
+              minItems: 1
+              items: {type: integer, minimum: 0}
+            start: {enum: [disordered, ordered], default: disordered}
   engine:
     description: >
       engine parameters shared by every run (python -m engine run --help lists them with units);
