@@ -262,7 +262,5 @@ def fit_each_seed(runs: pd.DataFrame, fits: dict) -> pd.DataFrame:
     """The fits table of each seed's runs alone (the per-run table of merge.py), with a `seed`
     column. Each cell of a seed's grid has one run, so it weighs by that run's own error, and
     the Birge ratio carries the scatter between cells."""
-    tables = []
-    for seed, own in runs.groupby("seed", sort=True):
-        tables.append(fits_table(fit_all(flow_table(own), fits)).drop(columns="seed").assign(seed=seed))
-    return pd.concat(tables, ignore_index=True)
+    return pd.concat([fits_table(fit_all(own, fits)).drop(columns="seed").assign(seed=seed)
+                      for seed, own in seed_flows(runs).groupby("seed", sort=True)], ignore_index=True)
