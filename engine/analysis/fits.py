@@ -166,11 +166,16 @@ def fit_divergence(cells: pd.DataFrame, phi_min: float, phi_max: float) -> dict:
     if not forces:
         return res
     q, cov, chi2, dof = _joint(data, forces)
-    err, nf = np.sqrt(np.diag(cov)), len(forces)
-    return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]),
-            "phi_c": [{"study_force": f, "phi_c": float(q[1 + nf + k]), "phi_c_err": float(err[1 + nf + k]),
-                       "A": math.exp(q[1 + k])} for k, f in enumerate(forces)],
+    err = np.sqrt(np.diag(cov))
+    return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]), "phi_c": _phi_c_rows(q, err, forces),
             "chi2": chi2, "dof": dof}
+
+
+def _phi_c_rows(q, err, forces) -> list[dict]:
+    """phi_c(F), its error and A(F) at each force from _joint's q and errors."""
+    nf = len(forces)
+    return [{"study_force": f, "phi_c": float(q[1 + nf + k]), "phi_c_err": float(err[1 + nf + k]),
+             "A": math.exp(q[1 + k])} for k, f in enumerate(forces)]
 
 
 def seed_flows(runs: pd.DataFrame) -> pd.DataFrame:
@@ -200,11 +205,11 @@ def fit_divergence_shifted(runs: pd.DataFrame, phi_min: float, phi_max: float) -
     shift_err = np.sqrt(np.diag(to_shift @ cov[1 + 2 * nf:, 1 + 2 * nf:] @ to_shift.T))
     shift_sd = float(np.std(shift, ddof=1))
     err = np.sqrt(np.diag(cov))
-    walls = shift_sd / math.sqrt(len(seeds))
-    return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]),
-            "phi_c": [{"study_force": f, "phi_c": float(q[1 + nf + k]),
-                       "phi_c_err": math.hypot(float(err[1 + nf + k]), walls), "phi_c_err_fit": float(err[1 + nf + k]),
-                       "A": math.exp(q[1 + k])} for k, f in enumerate(forces)],
+    phi_c = _phi_c_rows(q, err, forces)
+    for c in phi_c:        # the seeds' mean phi_c: its error carries the walls' own spread too
+        c["phi_c_err_fit"] = c["phi_c_err"]
+        c["phi_c_err"] = math.hypot(c["phi_c_err_fit"], shift_sd / math.sqrt(len(seeds)))
+    return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]), "phi_c": phi_c,
             "shifts": [{"seed": int(s), "shift": float(shift[j]), "shift_err": float(shift_err[j]),
                         "n_runs": int((data.seed == s).sum())} for j, s in enumerate(seeds)],
             "shift_sd": shift_sd, "chi2": chi2, "dof": dof}
