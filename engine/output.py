@@ -225,12 +225,32 @@ def read_checkpoint(path: str):
     return saved, plates, state, rec, StartInfo(**meta["start"])
 
 
-def _why_not_resumable(saved: dict, p: Params, state: State, rec) -> str | None:
-    """None if the checkpoint belongs to run `p`; else what differs."""
+def _params_differ(saved: dict, p: Params) -> list[str]:
+    """The parameters (other than those a run may change as it goes) where a checkpoint's run and `p` differ."""
     now = _resumable_params(p)
     saved = {**_resumable_params(Params()), **saved}     # a parameter added since it was saved: its default
-    differ = [f"{k} = {saved.get(k)!r} there, {now.get(k)!r} here" for k in sorted(set(saved) | set(now))
-              if saved.get(k) != now.get(k)]
+    return [f"{k} = {saved.get(k)!r} there, {now.get(k)!r} here" for k in sorted(set(saved) | set(now))
+            if saved.get(k) != now.get(k)]
+
+
+def checkpoint_past_t_max(path: str, p: Params) -> float | None:
+    """The time of the checkpoint at `path` if it holds run `p` already taken beyond p.t_max
+    (a stage with a shorter t_max than one run before); else None, and `load_checkpoint`
+    decides."""
+    if not os.path.exists(path):
+        return None
+    try:
+        saved, _, state, _, _ = read_checkpoint(path)
+    except Exception:           # load_checkpoint sets it aside and says why
+        return None
+    if _params_differ(saved, p) or state.step <= p.n_steps:
+        return None
+    return state.step * p.dt
+
+
+def _why_not_resumable(saved: dict, p: Params, state: State, rec) -> str | None:
+    """None if the checkpoint belongs to run `p`; else what differs."""
+    differ = _params_differ(saved, p)
     if differ:
         return "belongs to a run with other parameters (" + "; ".join(differ) + ")"
     if state.step > p.n_steps:

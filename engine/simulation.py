@@ -5,6 +5,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from contextlib import contextmanager
 
 import numba
@@ -13,7 +14,8 @@ import numpy as np
 from .integrate import advance
 from .observables import (accumulate_profiles, contact_stats, kinetic_energy, mean_psi6, structure_factor,
                           translational_kinetic_energy)
-from .output import discard_previous_checkpoint, load_checkpoint, read_checkpoint, save_checkpoint, write_run
+from .output import (CheckpointWarning, checkpoint_past_t_max, discard_previous_checkpoint, load_checkpoint,
+                     read_checkpoint, save_checkpoint, write_run)
 from .params import Params
 from .record import Record
 from .start import initial_state
@@ -153,13 +155,21 @@ def stop_requests():
 def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False, log=None) -> dict:
     """Simulate `p` and write `out` (netCDF). `checkpoint` (default OUT.checkpoint.npz) is
     resumed if it holds this run, at any earlier t_max: a run that ended is continued from its
-    end state, which is kept there for that purpose. Returns how the run ended: status ("ok",
-    or "overlap_exceeded" with the data up to then), message, stop_reason, t_arrest. Raises
+    end state, which is kept there for that purpose. If it holds this run already taken beyond
+    t_max, `out` is written from it as it stands (longer than asked) and it is kept: a shorter
+    stage of a campaign then undoes nothing. Returns how the run ended: status ("ok", or
+    "overlap_exceeded" with the data up to then), message, stop_reason, t_arrest. Raises
     Interrupted, after saving the checkpoint, if SIGTERM or SIGINT comes in the time loop."""
     p.validate()
     numba.set_num_threads(min(p.threads, numba.config.NUMBA_NUM_THREADS))
     checkpoint = checkpoint or out + ".checkpoint.npz"
     say = log or (lambda msg: None)
+    t_past = checkpoint_past_t_max(checkpoint, p)
+    if t_past is not None:
+        warnings.warn(f"checkpoint {checkpoint} holds this run at t = {t_past:g}, beyond t_max = {p.t_max:g}: "
+                      f"{out} is written from it as it stands, to t = {t_past:g}, and the checkpoint is kept "
+                      f"(remove it to run afresh to t_max)", CheckpointWarning, stacklevel=2)
+        return write_run_from_checkpoint(checkpoint, out)
     schedule = p.snapshot_schedule()
     resumed = load_checkpoint(checkpoint, p)
     if resumed is not None:
@@ -242,7 +252,7 @@ def write_run_from_checkpoint(checkpoint: str, out: str) -> dict:
     or one a sweep is extending (Snakemake removes a job's output before the job runs). The
     checkpoint is only read. The file is the one a run with t_max = the checkpoint's time
     writes, with stop_reason 'checkpoint' (unless the run had arrested, or left the model's
-    range, by then). Returns {'t': time reached, 'stop_reason': ...}."""
+    range, by then). Returns how the record ends, as `run` does, and 't', the time reached."""
     saved, plates, state, rec, start = read_checkpoint(checkpoint)
     t = state.step * float(saved["dt"])
     p = Params.from_dict({**saved, "t_max": t, "snapshot_times": tuple(rec.snapshot_time)}).validate()
@@ -250,7 +260,7 @@ def write_run_from_checkpoint(checkpoint: str, out: str) -> dict:
     overlap = overlap_exceeded(p, rec)
     stop = _stop_record(overlap, t_arrest, otherwise="checkpoint")
     write_run(out, p, Model.from_params(p, plates), state, rec, start, steps_per_second=float("nan"), stop=stop)
-    return {"t": t, "stop_reason": stop["stop_reason"]}
+    return {**stop, "t": t}
 
 
 def _snapshots(p: Params, state: State, rec: Record, t: float, schedule: list[float]) -> None:

@@ -121,13 +121,26 @@ def test_a_log_shows_progress_at_every_checkpoint(tmp_path, capsys):
     assert "t = " not in capsys.readouterr().err
 
 
-def test_a_checkpoint_beyond_t_max_is_set_aside(tmp_path):
-    """Lowering t_max below what was run cannot reuse the end state: the run starts afresh."""
+def test_a_run_already_past_t_max_is_written_from_its_checkpoint(tmp_path):
+    """Lowering t_max below what was run (a campaign's shorter stage after a longer one)
+    undoes nothing: the file is the run as far as it went, the checkpoint stays as it was,
+    and raising t_max again goes on from it."""
     _run(tmp_path, "low.nc", "--t-max", "0.2")
-    with pytest.warns(UserWarning, match="beyond t_max"):
+    ckpt = tmp_path / "low.nc.checkpoint.npz"
+    saved = ckpt.read_bytes()
+    with pytest.warns(UserWarning, match="beyond t_max = 0.1"):
         low = _run(tmp_path, "low.nc", "--t-max", "0.1")
-    assert_same_run(low, _run(tmp_path, "ref.nc", "--t-max", "0.1"))
-    assert (tmp_path / "low.nc.checkpoint.npz.unusable1").exists()
+    assert ckpt.read_bytes() == saved and not list(tmp_path.glob("*.unusable*"))
+    assert main(["from-checkpoint", str(ckpt), "--out", str(tmp_path / "as_saved.nc")]) == 0
+    assert_same_run(low, xr.load_dataset(tmp_path / "as_saved.nc"))
+    ref = _run(tmp_path, "ref.nc", "--t-max", "0.2")
+    assert low.attrs["t_end"] == pytest.approx(0.2) and low.attrs["stop_reason"] == "checkpoint"
+    np.testing.assert_array_equal(low.v_shear.values, ref.v_shear.values)
+    np.testing.assert_array_equal(low.grain_position_final.values, ref.grain_position_final.values)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        longer = _run(tmp_path, "low.nc", "--t-max", "0.3")
+    assert_same_run(longer, _run(tmp_path, "one.nc", "--t-max", "0.3"))
 
 
 def test_stress_and_study_force_give_the_same_run_as_force(tmp_path):
