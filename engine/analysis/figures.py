@@ -359,8 +359,9 @@ def fig_eta_sk_phi(cells: pd.DataFrame, study_force: float, stem: str) -> None:
     _save(fig, stem)
 
 
-def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
-    """Fig. 5 (right): regimes in the (1/phi, F) plane with the fitted 1/phi_c(F)."""
+def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str, shifted: dict | None = None) -> None:
+    """Fig. 5 (right): regimes in the (1/phi, F) plane with the fitted 1/phi_c(F): the fit with
+    seed shifts (`shifted`, the seeds' mean) where it could be made, else the cells' fit."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
     seen = set()
     for (start, regime), g in cells.groupby(["start", "regime"]):
@@ -378,11 +379,13 @@ def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str) -> None:
         dx = np.where(transient.start == "ordered", 1.003, 1.0)
         ax.plot(dx / transient.phi, transient.study_force, ls="none", marker="o", ms=12, mfc="none", mec="0.6",
                 label="transient (not settled)")
-    if divergence.get("status") == "ok":
-        pc = pd.DataFrame(divergence["phi_c"]).sort_values("study_force")
+    by_seeds = shifted is not None and shifted.get("status") == "ok"
+    fit = shifted if by_seeds else divergence
+    if fit.get("status") == "ok":
+        pc = pd.DataFrame(fit["phi_c"]).sort_values("study_force")
         # a marker at each fitted force, so that one force alone still draws what the legend names
         ax.errorbar(1 / pc.phi_c, pc.study_force, xerr=pc.phi_c_err / pc.phi_c ** 2, fmt="k|--", lw=1, ms=12,
-                    capsize=3, label=r"fitted $1/\phi_c(F)$")
+                    capsize=3, label=r"fitted $1/\phi_c(F)$" + (" (seeds' mean)" if by_seeds else ""))
     ax.set(yscale="log", xlabel=r"$1/\phi$", ylabel=F_LABEL, title="Flow diagram")
     if not (cells.regime == ORDERED).any():
         ax.text(0.02, 0.02, "no run of this grid ordered", transform=ax.transAxes, fontsize=8, color="0.3")

@@ -29,7 +29,7 @@ def main(figure, inputs, options, png):
     elif figure == "eta_sk_phi":
         figures.fig_eta_sk_phi(cells, options["study_force"], stem)
     elif figure == "flow_diagram":
-        figures.fig_flow_diagram(cells, fits["divergence"], stem)
+        figures.fig_flow_diagram(cells, fits["divergence"], stem, fits["divergence_shifted"])
     else:
         raise ValueError(f"unknown figure {figure!r}")
 
