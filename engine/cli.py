@@ -72,7 +72,8 @@ def build_parser() -> argparse.ArgumentParser:
                          formatter_class=_DefaultsFormatter)
     run.add_argument("--out", required=True, help="output netCDF file (written whole, under a temporary name first)")
     run.add_argument("--checkpoint", default=None,
-                     help="checkpoint file (default: OUT.checkpoint.npz); an existing one for the same run is resumed")
+                     help="checkpoint file (default: OUT.checkpoint.npz); an existing one for the same run is resumed, "
+                          "or, if it is already beyond --t-max, written out as it stands")
     run.add_argument("--quiet", action="store_true", help="no progress bar or messages")
     run.add_argument("--record-failure", action="store_true",
                      help="if the start cannot be packed, write OUT with status='unpackable' and exit 0; if the "
