@@ -15,10 +15,10 @@
 # this project's machine (1.6-3.2 s per t in the third session, 11.6 s in the fourth). The campaign's
 # state goes from one session's machine to the next through reports/reproduction/state.py.
 # The phi scan below 0.593 is config/reproduction_phi_scan.yaml (its own directory). 0.608 at
-# F = 4e4, the study's delayed jump, has two more seeds (extra_seeds): the seeds' walls shift
-# phi_c by a few thousandths, and there that moves eta by tens of percent. A few other cells
-# have them too: the shifts fitted before them say which seeds' walls let those cells flow, and
-# how fast (a test of the fit, reports/reproduction/README.md).
+# F = 4e4, the study's delayed jump, first had two more seeds (extra_seeds): the seeds' walls
+# shift phi_c by a few thousandths, and there that moves eta by tens of percent. Now every
+# disordered cell has them: the shifts fitted before them said which seeds' walls let each cell
+# flow, and how fast (a test of the fit, reports/reproduction/README.md).
 grid:
   phi: [0.593, 0.608, 0.614]
   study_force: [4000, 10000, 40000, 100000]
@@ -27,9 +27,7 @@ grid:
     phi: [0.593, 0.608, 0.614]
     study_force: [4000, 10000, 40000, 100000]
   extra_seeds:
-    - {phi: [0.608], study_force: [4000, 10000, 40000], seeds: [3, 4]}
-    - {phi: [0.614], study_force: [40000, 100000], seeds: [3, 4]}
-    - {phi: [0.593], study_force: [4000], seeds: [3, 4]}
+    - {phi: [0.593, 0.608, 0.614], study_force: [4000, 10000, 40000, 100000], seeds: [3, 4]}
 engine:
   reading: mid-h0.35
   lx: 16
