@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from engine.analysis.fits import (fit_all, fit_bagnold, fit_divergence, fit_divergence_shifted, fit_each_seed,
-                                  fit_ordered, fits_table)
+                                  fit_ordered, fits_table, shift_predictions)
 from engine.analysis.merge import flow_table, merge_runs
 from engine.analysis.regimes import Thresholds
 from test_merge import _fake_run
@@ -152,6 +152,25 @@ def test_the_seed_shift_fit_gives_back_each_seeds_walls(tmp_path):
     table = fits_table(fit_all(flow_table(runs), fits, runs)).set_index("quantity")
     assert table.loc["d_seed (the seed's shift of phi_c)", "seed"].tolist() == [1, 2, 3]
     assert table.loc["sd of d_seed", "value"] == pytest.approx(fit["shift_sd"])
+
+
+def test_a_seed_shift_fit_predicts_the_runs_it_did_not_see(tmp_path):
+    """Fitted on seeds 1 and 2 and one cell of seed 3, the fit predicts seed 3 elsewhere (its
+    walls shift phi_c by +0.003): a flowing run's eta, and an arrest above seed 1's own phi_c."""
+    shifts = {1: -0.003, 2: 0.0, 3: 0.003}
+    grid = {(seed, phi, f): shifts[seed] for seed in (1, 2) for phi in (0.57, 0.58, 0.59, 0.60) for f in (1e4, 4e4)}
+    grid[(3, 0.60, 4e4)] = grid[(3, 0.59, 1e4)] = shifts[3]
+    runs, phi_c = _shifted_grid(tmp_path, grid)
+    unseen = (runs.seed == 3) & (runs.phi == 0.59)
+    fit = fit_divergence_shifted(runs[~unseen], 0.5, 0.7)
+    beyond = runs[unseen].assign(seed=1, phi=0.608, regime="jammed", eta=math.inf)   # seed 1's phi_c(1e4): 0.607
+    table = shift_predictions(fit, pd.concat([runs[unseen], beyond], ignore_index=True)).set_index("seed")
+    assert table.loc[3, "predicted"] == "flows"
+    assert table.loc[3, "own_phi_c"] == pytest.approx(phi_c[1e4] + 0.003, abs=3e-4)
+    assert table.loc[3, "eta_predicted"] == pytest.approx(30.0 * (0.613 - 0.59) ** -0.8, rel=0.02)
+    assert table.loc[3, "eta_ratio"] == pytest.approx(1.0, abs=0.02)
+    assert table.loc[1, "predicted"] == "arrests" and math.isinf(table.loc[1, "eta_predicted"])
+    assert math.isnan(table.loc[1, "eta_ratio"])
 
 
 def test_the_seed_shift_fit_needs_two_seeds(tmp_path):

@@ -215,6 +215,28 @@ def fit_divergence_shifted(runs: pd.DataFrame, phi_min: float, phi_max: float) -
             "shift_sd": shift_sd, "chi2": chi2, "dof": dof}
 
 
+def shift_predictions(fit: dict, runs: pd.DataFrame) -> pd.DataFrame:
+    """What a seed-shift fit (fit_divergence_shifted) says of each disordered-start run at one
+    of its forces, of a seed it has a shift for: each seed's walls have their own jamming point
+    phi_c(F) + d_seed, a run above it arrests, and one below it flows with eta = A(F) (phi_c(F)
+    + d_seed - phi)^-b. Beside it, what the run gave (eta_ratio: measured over predicted). For
+    runs the fit did not see, a test of the fit."""
+    shift = {s["seed"]: s["shift"] for s in fit["shifts"]}
+    by_force = {c["study_force"]: c for c in fit["phi_c"]}
+    runs = runs[(runs.start == "disordered") & runs.study_force.isin(list(by_force)) & runs.seed.isin(list(shift))]
+    rows = []
+    for r in runs.sort_values(["study_force", "phi", "seed"]).itertuples():
+        c = by_force[r.study_force]
+        own = c["phi_c"] + shift[r.seed]
+        gap = own - r.phi
+        eta = c["A"] * gap ** -fit["b"] if gap > 0 else math.inf
+        rows.append({"phi": r.phi, "study_force": r.study_force, "seed": r.seed, "own_phi_c": own, "gap": gap,
+                     "predicted": "flows" if gap > 0 else "arrests", "eta_predicted": eta, "regime": r.regime,
+                     "stationary": r.stationary, "t_end": r.t_end, "eta": r.eta, "eta_sem": r.eta_sem,
+                     "eta_ratio": r.eta / eta if gap > 0 and math.isfinite(r.eta) else math.nan})
+    return pd.DataFrame(rows)
+
+
 def fit_all(flows: pd.DataFrame, fits: dict, runs: pd.DataFrame | None = None) -> dict:
     """Every fit over the flows table, with the config's `fits` section (fits.json); given the
     per-run table as well, the divergence fit with the walls as seed shifts."""
