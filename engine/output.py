@@ -233,28 +233,13 @@ def _params_differ(saved: dict, p: Params) -> list[str]:
             if saved.get(k) != now.get(k)]
 
 
-def checkpoint_past_t_max(path: str, p: Params) -> float | None:
-    """The time of the checkpoint at `path` if it holds run `p` already taken beyond p.t_max
-    (a stage with a shorter t_max than one run before); else None, and `load_checkpoint`
-    decides."""
-    if not os.path.exists(path):
-        return None
-    try:
-        saved, _, state, _, _ = read_checkpoint(path)
-    except Exception:           # load_checkpoint sets it aside and says why
-        return None
-    if _params_differ(saved, p) or state.step <= p.n_steps:
-        return None
-    return state.step * p.dt
-
-
 def _why_not_resumable(saved: dict, p: Params, state: State, rec) -> str | None:
     """None if the checkpoint belongs to run `p`; else what differs."""
     differ = _params_differ(saved, p)
     if differ:
         return "belongs to a run with other parameters (" + "; ".join(differ) + ")"
-    if state.step > p.n_steps:
-        return f"is at t = {state.step * p.dt:g}, beyond t_max = {p.t_max:g}"
+    if state.step > p.n_steps:      # run `p` taken further: read as it stands, its snapshots included
+        return None
     t_now = state.step * p.dt
     due = [t for t in p.snapshot_schedule() if t <= t_now + 0.5 * p.dt]   # as simulation._snapshots
     if due != [float(t) for t in rec.snapshot_time]:
@@ -264,22 +249,25 @@ def _why_not_resumable(saved: dict, p: Params, state: State, rec) -> str | None:
 
 
 def load_checkpoint(path: str, p: Params):
-    """(model, state, record, start) from `path`, or from the previous checkpoint beside it,
-    or None. A checkpoint that cannot be read, or that belongs to another run, is set aside
-    with a CheckpointWarning (the run then starts afresh): it never stops the run."""
+    """What `read_checkpoint` gives (saved parameters, plates, state, record, start) for run
+    `p`, from `path` or from the previous checkpoint beside it; or None. The state may be
+    beyond p.t_max (the run was taken further): the caller decides. A checkpoint that cannot
+    be read, or that belongs to another run, is set aside with a CheckpointWarning (the run
+    then starts afresh): it never stops the run."""
     for candidate in (path, previous_checkpoint(path)):
         if not os.path.exists(candidate):
             continue
         try:
-            saved, plates, state, rec, start = read_checkpoint(candidate)
+            loaded = read_checkpoint(candidate)
         except Exception as e:      # truncated, empty, garbage, or of another format
             _set_aside(candidate, f"cannot be read ({type(e).__name__}: {e})")
             continue
+        saved, _, state, rec, _ = loaded
         why = _why_not_resumable(saved, p, state, rec)
         if why:
             _set_aside(candidate, why)
             continue
-        return Model.from_params(p, plates), state, rec, start
+        return loaded
     return None
 
 

@@ -1,6 +1,7 @@
 """One sheared run: start, time loop with sampling, checkpoints, and the output file."""
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
@@ -14,7 +15,7 @@ import numpy as np
 from .integrate import advance
 from .observables import (accumulate_profiles, contact_stats, kinetic_energy, mean_psi6, structure_factor,
                           translational_kinetic_energy)
-from .output import (CheckpointWarning, checkpoint_past_t_max, discard_previous_checkpoint, load_checkpoint,
+from .output import (CheckpointWarning, discard_previous_checkpoint, load_checkpoint, previous_checkpoint,
                      read_checkpoint, save_checkpoint, write_run)
 from .params import Params
 from .record import Record
@@ -164,16 +165,19 @@ def run(p: Params, out: str, checkpoint: str | None = None, quiet: bool = False,
     numba.set_num_threads(min(p.threads, numba.config.NUMBA_NUM_THREADS))
     checkpoint = checkpoint or out + ".checkpoint.npz"
     say = log or (lambda msg: None)
-    t_past = checkpoint_past_t_max(checkpoint, p)
-    if t_past is not None:
-        warnings.warn(f"checkpoint {checkpoint} holds this run at t = {t_past:g}, beyond t_max = {p.t_max:g}: "
-                      f"{out} is written from it as it stands, to t = {t_past:g}, and the checkpoint is kept "
-                      f"(remove it to run afresh to t_max)", CheckpointWarning, stacklevel=2)
-        return write_run_from_checkpoint(checkpoint, out)
     schedule = p.snapshot_schedule()
-    resumed = load_checkpoint(checkpoint, p)
-    if resumed is not None:
-        model, state, rec, start = resumed
+    loaded = load_checkpoint(checkpoint, p)
+    if loaded is not None:
+        _, plates, state, rec, start = loaded
+        if state.step > p.n_steps:
+            t_past = state.step * p.dt
+            # the checkpoint, or the previous one where the checkpoint was set aside
+            source = checkpoint if os.path.exists(checkpoint) else previous_checkpoint(checkpoint)
+            warnings.warn(f"checkpoint {source} holds this run at t = {t_past:g}, beyond t_max = {p.t_max:g}: "
+                          f"{out} is written from it as it stands, to t = {t_past:g}, and the checkpoint is kept "
+                          f"(remove it to run afresh to t_max)", CheckpointWarning, stacklevel=2)
+            return write_run_as_it_stands(*loaded, out)
+        model = Model.from_params(p, plates)
         say(f"resuming {out} from {checkpoint} at t = {state.step * p.dt:g}")
     else:
         t0 = time.perf_counter()
@@ -250,10 +254,15 @@ def _stop_record(overlap: str, t_arrest: float | None, otherwise: str) -> dict:
 def write_run_from_checkpoint(checkpoint: str, out: str) -> dict:
     """Write the run file of the run in `checkpoint` as it stands there: a run in progress,
     or one a sweep is extending (Snakemake removes a job's output before the job runs). The
-    checkpoint is only read. The file is the one a run with t_max = the checkpoint's time
-    writes, with stop_reason 'checkpoint' (unless the run had arrested, or left the model's
-    range, by then). Returns how the record ends, as `run` does, and 't', the time reached."""
-    saved, plates, state, rec, start = read_checkpoint(checkpoint)
+    checkpoint is only read. Returns what `write_run_as_it_stands` does."""
+    return write_run_as_it_stands(*read_checkpoint(checkpoint), out)
+
+
+def write_run_as_it_stands(saved: dict, plates, state: State, rec: Record, start, out: str) -> dict:
+    """Write the run file of a checkpoint's run (as `read_checkpoint` gives it) as it stands:
+    the file a run with t_max = the checkpoint's time writes, with stop_reason 'checkpoint'
+    (unless the run had arrested, or left the model's range, by then). Returns how the record
+    ends, as `run` does, and 't', the time reached."""
     t = state.step * float(saved["dt"])
     p = Params.from_dict({**saved, "t_max": t, "snapshot_times": tuple(rec.snapshot_time)}).validate()
     t_arrest = arrested_since(p, rec, state.n_grains)

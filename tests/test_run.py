@@ -143,6 +143,25 @@ def test_a_run_already_past_t_max_is_written_from_its_checkpoint(tmp_path):
     assert_same_run(longer, _run(tmp_path, "one.nc", "--t-max", "0.3"))
 
 
+def test_a_previous_checkpoint_past_t_max_is_written_from_where_the_checkpoint_is_unreadable(tmp_path):
+    """The checkpoint damaged, the previous one beside it holding the run beyond t_max: the
+    damaged one is set aside and the file is the run as the previous one holds it, which is kept."""
+    ref = _run(tmp_path, "low.nc", "--t-max", "0.2")
+    ckpt = tmp_path / "low.nc.checkpoint.npz"
+    prev = tmp_path / "low.nc.checkpoint.npz.prev"
+    prev.write_bytes(ckpt.read_bytes())
+    ckpt.write_bytes(b"not a checkpoint")
+    with pytest.warns(UserWarning) as caught:
+        low = _run(tmp_path, "low.nc", "--t-max", "0.1")
+    said = [str(w.message) for w in caught]
+    assert any(m.startswith(f"checkpoint {ckpt} cannot be read") for m in said)
+    assert any(m.startswith(f"checkpoint {prev} holds this run at t = 0.2, beyond t_max = 0.1") for m in said)
+    assert (tmp_path / "low.nc.checkpoint.npz.unusable1").read_bytes() == b"not a checkpoint"
+    assert prev.exists() and low.attrs["stop_reason"] == "checkpoint"
+    np.testing.assert_array_equal(low.v_shear.values, ref.v_shear.values)
+    np.testing.assert_array_equal(low.grain_position_final.values, ref.grain_position_final.values)
+
+
 def test_stress_and_study_force_give_the_same_run_as_force(tmp_path):
     """In the 4 x 4 box F = 2000 is sigma = 125, and F = 32000 on the study's 16 x 16 plate."""
     base = [*BOX, "--t-max", "0.05"]
