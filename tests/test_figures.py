@@ -1,5 +1,7 @@
-"""Fig. 2's sections: each sphere drawn as its cut by the plane, the plates' beads where they are."""
+"""Fig. 2's sections: each sphere drawn as its cut by the plane, the plates' beads where they
+are; Figs. 3 and 4: the flows the fits leave out drawn apart."""
 import numpy as np
+import pytest
 import xarray as xr
 
 from engine.analysis.figures import fig_sections, plane_cut, section_cuts
@@ -47,3 +49,36 @@ def test_sections_cut_grains_and_beads_with_the_top_plate_moved(tmp_path):
     assert len(yx["grain"][0]) == 3 and len(yx["bead"][0]) == 0   # a plane near z = 2 misses the plates
     fig_sections(run, str(tmp_path / "fig2"))
     assert (tmp_path / "fig2.png").stat().st_size > 1000
+
+
+def test_figs_3_and_4_mark_a_cell_where_some_seeds_arrest_as_not_fitted(tmp_path, monkeypatch):
+    """The cell the pooled fits leave out (phi = 0.62, F = 4e4: seed 1 arrests, seed 2 flows) is
+    drawn apart, open and labelled, at its eta; the other cells as fitted points."""
+    import engine.analysis.figures as figures
+    from engine.analysis.fits import fit_all, seed_flows
+    from engine.analysis.merge import flow_table
+    from test_fits import _shifted_grid
+    shifts = {1: -0.003, 2: 0.003}
+    grid = {(seed, phi, f): shifts[seed] for seed in (1, 2) for phi in (0.57, 0.58, 0.59, 0.60) for f in (1e4, 4e4)}
+    grid[(1, 0.62, 4e4)], grid[(2, 0.62, 4e4)] = shifts[1], shifts[2]
+    runs, _ = _shifted_grid(tmp_path, grid)
+    flows = flow_table(runs)
+    fits = fit_all(flows, {"bagnold_max_study_force": 4e4, "phi_min": 0.5, "phi_max": 0.7}, runs)
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, stem: drawn.append(fig))
+    figures.fig_eta_force(flows, fits, str(tmp_path / "fig3"))
+    figures.fig_collapse(flows, fits["divergence"], str(tmp_path / "fig4"), seed_flows(runs),
+                         fits["divergence_shifted"])
+    eta = float(flows[(flows.phi == 0.62)].eta_mean.iloc[0])
+    for ax in (drawn[0].axes[0], drawn[1].axes[0]):
+        labels = ax.get_legend_handles_labels()[1]
+        assert labels.count("some seeds arrest (not fitted)") == 1
+        marked = [ln for ln in ax.lines if ln.get_marker() == "D"]
+        assert len(marked) == 1 and marked[0].get_mfc() == "none"
+        y = marked[0].get_ydata()
+        scale = 1.0 if ax is drawn[0].axes[0] else fits["divergence"]["phi_c"][1]["A"]
+        assert len(y) == 1 and y[0] == pytest.approx(eta / scale)
+        assert sum(len(ln.get_xdata()) for ln in ax.lines if ln.get_marker() == "o") == 8
+    right = drawn[1].axes[1]        # each seed's runs at its own phi_c: seed 2's run is one of them
+    assert not [ln for ln in right.lines if ln.get_marker() == "D"]
+    assert sum(len(ln.get_xdata()) for ln in right.lines if ln.get_marker() == "o") == 17

@@ -20,8 +20,8 @@ def _cells(eta_of, phis, forces, rel_err=0.03, regime="disordered", start="disor
     for phi in phis:
         for f in forces:
             eta = eta_of(phi, f) * np.exp(rng.normal(0, rel_err))
-            rows.append(dict(start=start, phi=phi, study_force=f, n_ok=2, regime=regime, stationary=stationary,
-                             eta_mean=eta, eta_sem=rel_err * eta))
+            rows.append(dict(start=start, phi=phi, study_force=f, n_ok=2, n_jammed=0, regime=regime,
+                             stationary=stationary, eta_mean=eta, eta_sem=rel_err * eta))
     return pd.DataFrame(rows)
 
 
@@ -115,13 +115,14 @@ def test_each_seeds_grid_is_fitted_alone(tmp_path):
 
 def _shifted_grid(tmp_path, grid):
     """Runs of a disordered start on eta = 30 (phi_c(F) + d_seed - phi)^-0.8; grid: (seed, phi,
-    F) -> d_seed. Returns merge_runs' per-run table."""
+    F) -> d_seed, a run at or above its own phi_c arrested. Returns merge_runs' per-run table."""
     wobble = 1 + 0.002 * np.sin(np.linspace(0, 60, 201))
     phi_c = {1e4: 0.61, 4e4: 0.62}
     cells, paths = [], []
     for (seed, phi, force), shift in grid.items():
         p = tmp_path / f"phi{phi}_F{force:g}_s{seed}.nc"
-        _fake_run(p, force / (30.0 * (phi_c[force] + shift - phi) ** -0.8) * wobble, force=force)
+        gap = phi_c[force] + shift - phi
+        _fake_run(p, force / (30.0 * gap ** -0.8) * wobble if gap > 0 else 0.0, force=force)
         cells.append(dict(start="disordered", phi=f"{phi:.3f}", force=f"{force:g}", seed=str(seed)))
         paths.append(str(p))
     return merge_runs(cells, paths, Thresholds(), plate_area=256.0)[1], phi_c
@@ -152,6 +153,30 @@ def test_the_seed_shift_fit_gives_back_each_seeds_walls(tmp_path):
     table = fits_table(fit_all(flow_table(runs), fits, runs)).set_index("quantity")
     assert table.loc["d_seed (the seed's shift of phi_c)", "seed"].tolist() == [1, 2, 3]
     assert table.loc["sd of d_seed", "value"] == pytest.approx(fit["shift_sd"])
+
+
+def test_the_cell_fits_leave_out_a_cell_where_some_seeds_arrest(tmp_path):
+    """At phi = 0.62 (F = 4e4) seed 1's walls arrest (its phi_c 0.617) and seed 2's flow (0.623):
+    the cell's eta is seed 2's alone, far below what the seeds' mean walls give, so the pooled
+    fits leave it out; the seed-shift fit, which knows seed 2's walls, keeps the run."""
+    shifts = {1: -0.003, 2: 0.003}
+    grid = {(seed, phi, f): shifts[seed] for seed in (1, 2) for phi in (0.57, 0.58, 0.59, 0.60) for f in (1e4, 4e4)}
+    grid[(1, 0.62, 4e4)], grid[(2, 0.62, 4e4)] = shifts[1], shifts[2]
+    runs, phi_c = _shifted_grid(tmp_path, grid)
+    flows = flow_table(runs).set_index(["phi", "study_force"])
+    assert flows.loc[(0.62, 4e4), "n_ok"] == 1 and flows.loc[(0.62, 4e4), "n_jammed"] == 1
+    assert flows.loc[(0.60, 4e4), "n_jammed"] == 0
+    fits = {"bagnold_max_study_force": 4e4, "phi_min": 0.5, "phi_max": 0.7}
+    result = fit_all(flow_table(runs), fits, runs)
+    pooled = result["divergence"]
+    assert pooled["left_out"] == {"some seeds arrest": 1} and pooled["n_cells"] == 8
+    assert pooled["b"] == pytest.approx(0.8, abs=0.05)
+    for c in pooled["phi_c"]:
+        assert c["phi_c"] == pytest.approx(phi_c[c["study_force"]], abs=2e-3)
+    assert {b["phi"]: b["left_out"] for b in result["bagnold"]}[0.62] == {"some seeds arrest": 1}
+    shifted = result["divergence_shifted"]
+    assert [d["n_runs"] for d in shifted["shifts"]] == [8, 9]
+    assert shifted["b"] == pytest.approx(0.8, abs=0.01)
 
 
 def test_a_seed_shift_fit_predicts_the_runs_it_did_not_see(tmp_path):

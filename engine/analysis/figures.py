@@ -154,6 +154,17 @@ def _split_settled(g: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     return g[settled], g[~settled]
 
 
+def _split_fitted(flows: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(flows the fits may take, flows of a cell where some seeds arrest, which they leave out)."""
+    partial = flows.n_jammed > 0
+    return flows[~partial], flows[partial]
+
+
+def _partial_points(ax, x, y, yerr, color, label=None):
+    ax.errorbar(x, y, yerr=yerr, fmt="D", mfc="none", mec=color, ecolor=color, ms=5, capsize=2, ls="none",
+                label=label)
+
+
 def _transient_points(ax, x, y, yerr=None, label=None):
     ax.errorbar(x, y, yerr=yerr, fmt="o", mfc="none", mec="0.55", ecolor="0.75", ms=4, capsize=2, ls="none",
                 label=label)
@@ -243,7 +254,7 @@ def fig_eta_force(cells: pd.DataFrame, fits: dict, stem: str) -> None:
     dis = cells[(cells.start == "disordered") & (cells.regime == DISORDERED)]
     alpha = {round(b["phi"], 6): b for b in fits["bagnold"]}
     colors = plt.cm.viridis(np.linspace(0, 0.9, max(1, dis.phi.nunique())))
-    shown_transient = False
+    shown_transient = shown_partial = False
     for color, (phi, g) in zip(colors, dis.groupby("phi")):
         g = g.sort_values("study_force")
         b = alpha.get(round(phi, 6), {})
@@ -251,8 +262,13 @@ def fig_eta_force(cells: pd.DataFrame, fits: dict, stem: str) -> None:
         if b.get("status") == "ok":
             lab += rf", $\alpha$ = {b['alpha']:.3f} ± {b['alpha_err']:.1g}"
         settled, transient = _split_settled(g)
+        settled, partial = _split_fitted(settled)
         ax.errorbar(settled.study_force, settled.eta_mean, yerr=settled.eta_sem.fillna(0), fmt="o", color=color,
                     label=lab, ms=4, capsize=2)
+        if len(partial):
+            _partial_points(ax, partial.study_force, partial.eta_mean, partial.eta_sem.fillna(0), color,
+                            label=None if shown_partial else "some seeds arrest (not fitted)")
+            shown_partial = True
         if len(transient):
             _transient_points(ax, transient.study_force, transient.eta_mean,
                               label=None if shown_transient else "transient")
@@ -269,10 +285,13 @@ def fig_eta_force(cells: pd.DataFrame, fits: dict, stem: str) -> None:
         for phi, g in order.groupby("phi"):
             g = g.sort_values("study_force")
             settled, transient = _split_settled(g)
+            settled, partial = _split_fitted(settled)
             ins.errorbar(settled.study_force, settled.eta_mean, yerr=settled.eta_sem.fillna(0), fmt="*-", ms=7,
                          capsize=2, label=rf"$\phi$ = {phi:.3f}")
             if len(transient):
                 _transient_points(ins, transient.study_force, transient.eta_mean)
+            if len(partial):
+                _partial_points(ins, partial.study_force, partial.eta_mean, partial.eta_sem.fillna(0), "0.4")
         o = fits["ordered"]
         title = "Ordered flow" + (rf": $\alpha$ = {o['alpha']:.3f} ± {o['alpha_err']:.1g}" if o.get("status") == "ok" else "")
         ins.set(xscale="log", yscale="log", xlabel=r"$F$ (study's plate)", title=title)
@@ -294,12 +313,18 @@ def _collapse_panel(ax, flows: pd.DataFrame, divergence: dict, title: str) -> No
     dis = flows[(flows.start == "disordered") & (flows.regime == DISORDERED) & flows.stationary.astype(bool)]
     shift = {d["seed"]: d["shift"] for d in divergence.get("shifts", [])}
     gaps = []
+    shown_partial = False
     for c in divergence["phi_c"]:
         g = dis[np.isclose(dis.study_force, c["study_force"])]
         gap = c["phi_c"] + (g.seed.map(shift).fillna(0.0) if shift else 0.0) - g.phi
-        gaps.extend(gap)
-        ax.errorbar(gap, g.eta_mean / c["A"], yerr=g.eta_sem.fillna(0) / c["A"], fmt="o", ms=4, capsize=2,
-                    label=f"F = {c['study_force']:g}")
+        fitted, partial = _split_fitted(g)
+        gaps.extend(gap[fitted.index])
+        line = ax.errorbar(gap[fitted.index], fitted.eta_mean / c["A"], yerr=fitted.eta_sem.fillna(0) / c["A"],
+                           fmt="o", ms=4, capsize=2, label=f"F = {c['study_force']:g}")
+        if len(partial):
+            _partial_points(ax, gap[partial.index], partial.eta_mean / c["A"], partial.eta_sem.fillna(0) / c["A"],
+                            line[0].get_color(), label=None if shown_partial else "some seeds arrest (not fitted)")
+            shown_partial = True
     gaps = np.array([x for x in gaps if x > 0])
     if len(gaps):
         x = np.geomspace(gaps.min(), gaps.max(), 20)

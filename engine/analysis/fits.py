@@ -10,8 +10,10 @@
 
 Input: the per-cell table of merge.py. F is the study's force, the force on its 16 x 16
 plate at the cell's shear stress (column `study_force`), so that fits from boxes of other
-sizes compare. Only stationary cells enter; every fit says how many cells it left out and
-why. Each cell weighs by its error in log eta (eta_sem / eta); parameter errors come from
+sizes compare. Only stationary cells enter, and of a cell where some seeds arrest none
+does: its mean is over the seeds whose walls let it flow, the highest phi_c's near phi_c, and
+its eta too low for the cell (the seed-shift fit keeps those runs, for it knows each seed's
+walls). Every fit says how many cells it left out and why. Each cell weighs by its error in log eta (eta_sem / eta); parameter errors come from
 the fit's covariance, scaled up by the reduced chi^2 where the scatter exceeds the errors
 (the Birge ratio). A fit without enough data says so instead of returning a number.
 
@@ -71,6 +73,10 @@ def _why_out(row, regime: str, start: str | None) -> str:
         return f"{row.start} start"
     if row.regime != regime:
         return str(row.regime)
+    if row.n_jammed:
+        # the mean over the seeds whose walls let it flow, not over the cell's seeds: near
+        # phi_c those are the seeds with the highest phi_c, and eta comes out too low
+        return "some seeds arrest"
     if not row.stationary:
         return "transient"
     if not (np.isfinite(row.eta_mean) and row.eta_mean > 0):

@@ -321,7 +321,8 @@ def flow_table(runs: pd.DataFrame) -> pd.DataFrame:
     """One row per (start, phi, F, flowing regime) with runs in it (flows.csv, the fits' table):
     eta over that cell's runs of that regime. A cell whose seeds split between disordered and
     ordered flow has a row for each, so each branch's fit keeps its runs whatever the
-    cell's majority is. n_ok counts the branch's runs, n_cell the cell's."""
+    cell's majority is. n_ok counts the branch's runs, n_cell the cell's, n_jammed the
+    cell's that arrested (the fits leave such a flow out: fits._why_out)."""
     rows, floors = [], regime_floors(runs)
     for keys, _, ok in _cells(runs):
         for regime in (DISORDERED, ORDERED):
@@ -330,6 +331,7 @@ def flow_table(runs: pd.DataFrame) -> pd.DataFrame:
                 continue
             mean = lambda col: float(same[col].mean()) if same[col].notna().any() else math.nan
             rows.append({**keys, "regime": regime, "n_ok": len(same), "n_cell": len(ok),
+                         "n_jammed": int((ok.regime == JAMMED).sum()),
                          "seeds": " ".join(str(s) for s in same.seed), **_flow_numbers(same, floors[regime][0]),
                          "t_end_max": float(same.t_end.max()), "t_transition_mean": mean("t_transition"),
                          "psi6_after": mean("psi6_after"), "S_k_after": mean("S_k_after"),
@@ -337,7 +339,7 @@ def flow_table(runs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=FLOW_COLUMNS)
 
 
-FLOW_COLUMNS = ["start", "phi", "force", "stress", "study_force", "regime", "n_ok", "n_cell", "seeds", "stationary",
-                "n_stationary", "n_transient", "eta_mean", "eta_sem", "v_shear_mean", "v_shear_sem", "sem_basis",
-                "seed_scatter", "n_independent", "window_start_mean", "transient", "t_end_max", "t_transition_mean",
+FLOW_COLUMNS = ["start", "phi", "force", "stress", "study_force", "regime", "n_ok", "n_cell", "n_jammed", "seeds",
+                "stationary", "n_stationary", "n_transient", "eta_mean", "eta_sem", "v_shear_mean", "v_shear_sem",
+                "sem_basis", "seed_scatter", "n_independent", "window_start_mean", "transient", "t_end_max", "t_transition_mean",
                 "psi6_after", "S_k_after", "S_peak_after", "layer_spacing_after"]
