@@ -69,11 +69,12 @@ def test_extra_seeds_add_their_cells_once(workdir):
 def test_the_stage_overlays_set_a_campaign_runs_t_max_and_snapshots(workdir):
     """config/first_stage_t100.yaml after a campaign's config: the run it plans stops at
     t = 100 and keeps the snapshots up to there, not the campaign's t_max and its snapshots;
-    config/long_stage_t1000.yaml takes it on to t = 1000 with a snapshot there, and
-    config/long_stage_t2000.yaml to t = 2000."""
+    config/long_stage_t300.yaml, long_stage_t1000.yaml and long_stage_t2000.yaml take it on to
+    t = 300, 1000 and 2000 with a snapshot there."""
     target = "results/runs/ordered/phi0.614_F40000_seed2.nc"
     plans = {}
-    overlays = ("config/first_stage_t100.yaml", "config/long_stage_t1000.yaml", "config/long_stage_t2000.yaml")
+    overlays = ("config/first_stage_t100.yaml", "config/long_stage_t300.yaml", "config/long_stage_t1000.yaml",
+                "config/long_stage_t2000.yaml")
     for overlay in ("", *overlays):
         r = _smk(workdir, target, "-n", "-p", "--configfile", "config/reproduction.yaml", *overlay.split())
         assert r.returncode == 0, r.stderr
@@ -81,6 +82,7 @@ def test_the_stage_overlays_set_a_campaign_runs_t_max_and_snapshots(workdir):
         plans[overlay] = [(t_max, snapshots.split()) for t_max, snapshots in planned]
     assert plans == {"": [("200", ["0", "100", "200"])],
                      "config/first_stage_t100.yaml": [("100", ["0", "100"])],
+                     "config/long_stage_t300.yaml": [("300", ["0", "100", "200", "300"])],
                      "config/long_stage_t1000.yaml": [("1000", ["0", "100", "200", "1000"])],
                      "config/long_stage_t2000.yaml": [("2000", ["0", "100", "200", "1000", "2000"])]}
 
