@@ -57,11 +57,8 @@ def test_figs_3_and_4_mark_a_cell_where_some_seeds_arrest_as_not_fitted(tmp_path
     import engine.analysis.figures as figures
     from engine.analysis.fits import fit_all, seed_flows
     from engine.analysis.merge import flow_table
-    from test_fits import _shifted_grid
-    shifts = {1: -0.003, 2: 0.003}
-    grid = {(seed, phi, f): shifts[seed] for seed in (1, 2) for phi in (0.57, 0.58, 0.59, 0.60) for f in (1e4, 4e4)}
-    grid[(1, 0.62, 4e4)], grid[(2, 0.62, 4e4)] = shifts[1], shifts[2]
-    runs, _ = _shifted_grid(tmp_path, grid)
+    from test_fits import partly_arrested_grid
+    runs, _ = partly_arrested_grid(tmp_path)
     flows = flow_table(runs)
     fits = fit_all(flows, {"bagnold_max_study_force": 4e4, "phi_min": 0.5, "phi_max": 0.7}, runs)
     drawn = []

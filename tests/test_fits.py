@@ -155,14 +155,21 @@ def test_the_seed_shift_fit_gives_back_each_seeds_walls(tmp_path):
     assert table.loc["sd of d_seed", "value"] == pytest.approx(fit["shift_sd"])
 
 
-def test_the_cell_fits_leave_out_a_cell_where_some_seeds_arrest(tmp_path):
-    """At phi = 0.62 (F = 4e4) seed 1's walls arrest (its phi_c 0.617) and seed 2's flow (0.623):
-    the cell's eta is seed 2's alone, far below what the seeds' mean walls give, so the pooled
-    fits leave it out; the seed-shift fit, which knows seed 2's walls, keeps the run."""
+def partly_arrested_grid(tmp_path):
+    """Seeds 1 and 2 (walls shifting phi_c by -0.003 and +0.003) over 0.57-0.60 at F = 1e4 and
+    4e4, and at 0.62 (F = 4e4), where seed 1's walls arrest (its phi_c 0.617) and seed 2's flow
+    (0.623). Returns merge_runs' per-run table and phi_c(F)."""
     shifts = {1: -0.003, 2: 0.003}
     grid = {(seed, phi, f): shifts[seed] for seed in (1, 2) for phi in (0.57, 0.58, 0.59, 0.60) for f in (1e4, 4e4)}
     grid[(1, 0.62, 4e4)], grid[(2, 0.62, 4e4)] = shifts[1], shifts[2]
-    runs, phi_c = _shifted_grid(tmp_path, grid)
+    return _shifted_grid(tmp_path, grid)
+
+
+def test_the_cell_fits_leave_out_a_cell_where_some_seeds_arrest(tmp_path):
+    """At phi = 0.62 (F = 4e4) the cell's eta is seed 2's alone, far below what the seeds' mean
+    walls give, so the pooled fits leave it out; the seed-shift fit, which knows seed 2's walls,
+    keeps the run."""
+    runs, phi_c = partly_arrested_grid(tmp_path)
     flows = flow_table(runs).set_index(["phi", "study_force"])
     assert flows.loc[(0.62, 4e4), "n_ok"] == 1 and flows.loc[(0.62, 4e4), "n_jammed"] == 1
     assert flows.loc[(0.60, 4e4), "n_jammed"] == 0
