@@ -13,8 +13,8 @@ plate at the cell's shear stress (column `study_force`), so that fits from boxes
 sizes compare. Only stationary cells enter, and of a cell where some seeds arrest none
 does: its mean is over the seeds whose walls let it flow, the highest phi_c's near phi_c, and
 its eta too low for the cell (the seed-shift fit keeps those runs, for it knows each seed's
-walls). Every fit says how many cells it left out and why. Each cell weighs by its error in log eta (eta_sem / eta); parameter errors come from
-the fit's covariance, scaled up by the reduced chi^2 where the scatter exceeds the errors
+walls). Every fit says how many cells it left out and why. Each cell weighs by its error in
+log eta (eta_sem / eta); parameter errors come from the fit's covariance, scaled up by the reduced chi^2 where the scatter exceeds the errors
 (the Birge ratio). A fit without enough data says so instead of returning a number.
 
 Each seed's grid may also be fitted alone (fit_each_seed): a seed's plates are the same in

@@ -341,5 +341,5 @@ def flow_table(runs: pd.DataFrame) -> pd.DataFrame:
 
 FLOW_COLUMNS = ["start", "phi", "force", "stress", "study_force", "regime", "n_ok", "n_cell", "n_jammed", "seeds",
                 "stationary", "n_stationary", "n_transient", "eta_mean", "eta_sem", "v_shear_mean", "v_shear_sem",
-                "sem_basis", "seed_scatter", "n_independent", "window_start_mean", "transient", "t_end_max", "t_transition_mean",
-                "psi6_after", "S_k_after", "S_peak_after", "layer_spacing_after"]
+                "sem_basis", "seed_scatter", "n_independent", "window_start_mean", "transient", "t_end_max",
+                "t_transition_mean", "psi6_after", "S_k_after", "S_peak_after", "layer_spacing_after"]
