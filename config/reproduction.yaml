@@ -18,8 +18,9 @@
 # F = 4e4, the study's delayed jump, first had two more seeds (extra_seeds): the seeds' walls
 # shift phi_c by a few thousandths, and there that moves eta by tens of percent. Now every
 # disordered cell has them: the shifts fitted before them said which seeds' walls let each cell
-# flow, and how fast (a test of the fit, reports/reproduction/README.md). A fifth seed there
-# is a fifth pair of walls watched for the jump (to t = 1000: config/long_stage_t1000.yaml).
+# flow, and how fast (a test of the fit, reports/reproduction/README.md). Seeds 5 and 6 there
+# are a fifth and sixth pair of walls watched for the jump (to t = 1000 and on: the long_stage
+# overlays).
 grid:
   phi: [0.593, 0.608, 0.614]
   study_force: [4000, 10000, 40000, 100000]
@@ -29,7 +30,7 @@ grid:
     study_force: [4000, 10000, 40000, 100000]
   extra_seeds:
     - {phi: [0.593, 0.608, 0.614], study_force: [4000, 10000, 40000, 100000], seeds: [3, 4]}
-    - {phi: [0.608], study_force: [40000], seeds: [5]}
+    - {phi: [0.608], study_force: [40000], seeds: [5, 6]}
 engine:
   reading: mid-h0.35
   lx: 16

@@ -1,5 +1,5 @@
 """Fig. 2's sections: each sphere drawn as its cut by the plane, the plates' beads where they
-are; Figs. 3 and 4: the flows the fits leave out drawn apart."""
+are; Figs. 3 and 4: the flows the fits leave out drawn apart, and Fig. 3 the fit with seed amplitudes."""
 import numpy as np
 import pytest
 import xarray as xr
@@ -79,3 +79,27 @@ def test_figs_3_and_4_mark_a_cell_where_some_seeds_arrest_as_not_fitted(tmp_path
     right = drawn[1].axes[1]        # each seed's runs at its own phi_c: seed 2's run is one of them
     assert not [ln for ln in right.lines if ln.get_marker() == "D"]
     assert sum(len(ln.get_xdata()) for ln in right.lines if ln.get_marker() == "o") == 17
+
+
+def test_fig3_draws_the_seed_amplitude_fit_where_the_runs_are_given(tmp_path, monkeypatch):
+    """Seeds whose walls scale eta by 0.8 and 1.25: Fig. 3's label gives alpha and its error from
+    the fit with one amplitude per seed, and its line runs at the seeds' mean amplitude."""
+    import engine.analysis.figures as figures
+    from engine.analysis.fits import fit_all
+    from engine.analysis.merge import flow_table
+    from test_fits import _bagnold_runs
+    forces = (1e3, 4e3, 1e4)
+    runs = _bagnold_runs(tmp_path, {(seed, f): a for seed, a in {1: 0.8, 2: 1.25}.items() for f in forces}, forces)
+    flows = flow_table(runs)
+    fits = fit_all(flows, {"bagnold_max_study_force": 1e4, "phi_min": 0.5, "phi_max": 0.7}, runs)
+    seeded, pooled = fits["bagnold_seeded"][0], fits["bagnold"][0]
+    assert f"{seeded['alpha_err']:.1g}" != f"{pooled['alpha_err']:.1g}"
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, stem: drawn.append(fig))
+    figures.fig_eta_force(flows, fits, str(tmp_path / "fig3"))
+    ax = drawn[0].axes[0]
+    assert any(f"{seeded['alpha']:.3f} ± {seeded['alpha_err']:.1g}" in label
+               for label in ax.get_legend_handles_labels()[1])
+    line = [ln for ln in ax.lines if ln.get_linestyle() == "-" and ln.get_marker() in ("None", "", None)][0]
+    x, y = line.get_xdata(), line.get_ydata()
+    assert y[0] == pytest.approx(np.sqrt(0.8 * 1.25) * x[0] ** 0.4, rel=1e-3)

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from engine.analysis.fits import (fit_all, fit_bagnold, fit_divergence, fit_divergence_shifted, fit_each_seed,
+from engine.analysis.fits import (fit_all, fit_bagnold, fit_bagnold_seeded, fit_divergence, fit_divergence_shifted, fit_each_seed,
                                   fit_ordered, fits_table, shift_predictions)
 from engine.analysis.merge import flow_table, merge_runs
 from engine.analysis.regimes import Thresholds
@@ -62,6 +62,56 @@ def test_transient_and_jammed_cells_are_left_out_and_counted():
     table = fits_table({"bagnold": [fit], "divergence": fit_divergence(cells, 0.5, 0.7), "ordered": fit_ordered(cells)})
     assert table.left_out[0] == "1 jammed, 1 transient"
     assert table.dof[0] == 0                          # two cells, two parameters: the fit is exact
+
+
+def _bagnold_runs(tmp_path, amplitude, forces=(1e3, 4e3, 1e4), phi=0.59):
+    """merge_runs' per-run table of eta = amplitude[seed] F^0.4 at one phi, each run with its
+    own small error (a wobble of 0.2 % in v_shear)."""
+    wobble = 1 + 0.002 * np.sin(np.linspace(0, 60, 201))
+    cells, paths = [], []
+    for (seed, force), a in amplitude.items():
+        if force not in forces:
+            continue
+        p = tmp_path / f"F{force:g}_s{seed}.nc"
+        _fake_run(p, force / (a * force ** 0.4) * wobble, force=force)
+        cells.append(dict(start="disordered", phi=f"{phi:.3f}", force=f"{force:g}", seed=str(seed)))
+        paths.append(str(p))
+    return merge_runs(cells, paths, Thresholds(), plate_area=256.0)[1]
+
+
+def test_the_seed_amplitude_fit_knows_alpha_where_the_seeds_walls_scatter_eta(tmp_path):
+    """Three seeds' walls scale eta by 0.8, 1 and 1.25 at every F (alpha 0.4 in each); a fourth
+    seed ran at one force only. The pooled cells carry the seeds' 22 % spread as a floor on
+    every cell; with one amplitude per seed, alpha comes back to 1e-3 with an error 20 times
+    smaller, and the one-force seed is left out and counted."""
+    forces = (1e3, 4e3, 1e4)
+    amplitude = {(seed, f): a for seed, a in {1: 0.8, 2: 1.0, 3: 1.25}.items() for f in forces}
+    amplitude[(4, 1e4)] = 1.1
+    runs = _bagnold_runs(tmp_path, amplitude, forces)
+    fits = {"bagnold_max_study_force": 1e4, "phi_min": 0.5, "phi_max": 0.7}
+    seeded = fit_bagnold_seeded(runs, fits["bagnold_max_study_force"])[0]
+    assert seeded["status"] == "ok" and seeded["n_seeds"] == 3 and seeded["n_cells"] == 9
+    assert seeded["left_out"] == {"seed at one force only": 1}
+    assert seeded["alpha"] == pytest.approx(0.4, abs=1e-3) and seeded["alpha_sd"] < 1e-3
+    assert [s["log_C"] for s in seeded["seeds"]] == pytest.approx(np.log([0.8, 1.0, 1.25]), abs=0.01)
+    pooled = fit_bagnold(flow_table(runs), fits["bagnold_max_study_force"])[0]
+    assert seeded["alpha_err"] < pooled["alpha_err"] / 20
+    table = fits_table(fit_all(flow_table(runs), fits, runs)).set_index("quantity")
+    assert table.loc["alpha, seed amplitudes (eta ~ C_seed F^alpha)", "value"] == pytest.approx(seeded["alpha"])
+
+
+def test_the_seed_amplitude_fit_carries_the_seeds_own_alphas_into_its_error(tmp_path):
+    """Seed 2's walls steepen its eta(F) (alpha 0.43 against seed 1's 0.4): the seeds' alphas
+    differ far beyond the runs' own errors, and alpha_err is their mean's, alpha_sd / sqrt(2),
+    not the Birge-scaled fit error, which spreads the difference over three degrees of freedom
+    and comes out smaller."""
+    forces = (1e3, 4e3, 1e4)
+    amplitude = {(1, f): 1.0 for f in forces} | {(2, f): (f / 1e3) ** 0.03 for f in forces}
+    seeded = fit_bagnold_seeded(_bagnold_runs(tmp_path, amplitude, forces), 1e4)[0]
+    assert seeded["alpha"] == pytest.approx(0.415, abs=2e-3)
+    assert seeded["alpha_sd"] == pytest.approx(0.03 / math.sqrt(2), rel=0.05)
+    assert seeded["alpha_err"] == pytest.approx(seeded["alpha_sd"] / math.sqrt(2))
+    assert seeded["alpha_err_fit"] < seeded["alpha_err"] / 1.5
 
 
 def test_joint_divergence_fit_recovers_b_and_phi_c():

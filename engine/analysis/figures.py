@@ -246,13 +246,14 @@ def _power_line(ax, x, c, alpha, **kw):
 
 
 def fig_eta_force(cells: pd.DataFrame, fits: dict, stem: str) -> None:
-    """Fig. 3: eta(F) for several phi in disordered flow with the fitted power laws; ordered
-    flow beside it. `cells`: the flows table (merge.flow_table), the fits' own. Transient
-    flows open and grey."""
+    """Fig. 3: eta(F) for several phi in disordered flow with the fitted power laws (with one
+    amplitude per seed's walls where `fits` has them: fits.fit_bagnold_seeded; the line is at
+    the seeds' mean amplitude); ordered flow beside it. `cells`: the flows table
+    (merge.flow_table), the fits' own. Transient flows open and grey."""
     fig, (ax, ins) = plt.subplots(1, 2, figsize=(9, 4.2), gridspec_kw={"width_ratios": [2.2, 1]},
                                   layout="constrained")
     dis = cells[(cells.start == "disordered") & (cells.regime == DISORDERED)]
-    alpha = {round(b["phi"], 6): b for b in fits["bagnold"]}
+    alpha = {round(b["phi"], 6): b for b in fits.get("bagnold_seeded", fits["bagnold"])}
     colors = plt.cm.viridis(np.linspace(0, 0.9, max(1, dis.phi.nunique())))
     shown_transient = shown_partial = False
     for color, (phi, g) in zip(colors, dis.groupby("phi")):

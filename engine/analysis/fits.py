@@ -7,15 +7,18 @@
 - Ordered flow: eta = C F^alpha over ordered-flow cells (all phi together).
 - Divergence with seed shifts (given the per-run table): the same joint fit over every
   stationary disordered run, each seed's walls shifting phi_c by d_seed (fit_divergence_shifted).
+- Bagnold with seed amplitudes (given the per-run table): at each phi, eta = C_seed F^alpha
+  over every stationary disordered run, one amplitude per seed's walls (fit_bagnold_seeded).
 
 Input: the per-cell table of merge.py. F is the study's force, the force on its 16 x 16
 plate at the cell's shear stress (column `study_force`), so that fits from boxes of other
 sizes compare. Only stationary cells enter, and of a cell where some seeds arrest none
 does: its mean is over the seeds whose walls let it flow, the highest phi_c's near phi_c, and
-its eta too low for the cell (the seed-shift fit keeps those runs, for it knows each seed's
+its eta too low for the cell (the seed fits keep those runs, for they know each seed's
 walls). Every fit says how many cells it left out and why. Each cell weighs by its error in
-log eta (eta_sem / eta); parameter errors come from the fit's covariance, scaled up by the reduced chi^2 where the scatter exceeds the errors
-(the Birge ratio). A fit without enough data says so instead of returning a number.
+log eta (eta_sem / eta); parameter errors come from the fit's covariance, scaled up by the
+reduced chi^2 where the scatter exceeds the errors (the Birge ratio). A fit without enough
+data says so instead of returning a number.
 
 Each seed's grid may also be fitted alone (fit_each_seed): a seed's plates are the same in
 every cell, so the seeds' spread of b and phi_c shows what a pair of walls does to them.
@@ -109,6 +112,54 @@ def fit_bagnold(cells: pd.DataFrame, max_force: float) -> list[dict]:
     return out
 
 
+def seed_flows(runs: pd.DataFrame) -> pd.DataFrame:
+    """Each seed's flows table (merge.flow_table of its runs alone: each flow one run, with
+    that run's own error), stacked, with a `seed` column."""
+    return pd.concat([flow_table(own).assign(seed=seed) for seed, own in runs.groupby("seed", sort=True)],
+                     ignore_index=True)
+
+
+def fit_bagnold_seeded(runs: pd.DataFrame, max_force: float) -> list[dict]:
+    """At each phi, eta = C_seed F^alpha over every stationary disordered run (disordered start)
+    with F <= max_force, each weighed by its own error, one amplitude per seed with runs at two
+    or more of those forces. A seed's walls shift its phi_c, which scales its eta by nearly one
+    factor at every F, so here the seeds' spread goes into C_seed, not into alpha's error (the
+    pooled fit_bagnold counts it in every cell through the relative floor). What the walls do
+    to alpha itself: alpha_sd, the spread of the seeds' own alphas. alpha is then a mean over the
+    seeds' walls, so alpha_err is the larger of the fit's (Birge-scaled) error and alpha_sd /
+    sqrt(n_seeds); the Birge ratio alone spreads a difference of slopes over every degree of
+    freedom and understates it."""
+    flows = seed_flows(runs)
+    out = []
+    for phi in sorted(flows.phi.unique()):
+        g, left_out = _select(flows[np.isclose(flows.phi, phi)], DISORDERED, "disordered",
+                              lambda c: c.study_force <= max_force)
+        n_forces = g.groupby("seed").study_force.nunique()
+        seeds = [s for s, n in n_forces.items() if n >= 2]
+        if len(seeds) < len(n_forces):
+            left_out["seed at one force only"] = int(g.seed.isin(n_forces[n_forces < 2].index).sum())
+        g = g[g.seed.isin(seeds)]
+        res = {"phi": float(phi), "n_cells": int(len(g)), "n_seeds": len(seeds), "left_out": left_out}
+        if not seeds:
+            out.append({**res, "status": f"needs a seed's stationary disordered runs at >= 2 forces <= {max_force:g}"})
+            continue
+        s_of = g.seed.map({s: j for j, s in enumerate(seeds)}).to_numpy()
+        x, y, sigma = np.log(g.study_force.to_numpy(float)), np.log(g.eta_mean.to_numpy(float)), _log_sigma(g)
+        q0 = np.concatenate([[0.5], [y[s_of == j].mean() - 0.5 * x[s_of == j].mean() for j in range(len(seeds))]])
+        q, cov, chi2, dof = _weighted_fit(lambda q: (q[1 + s_of] + q[0] * x - y) / sigma, q0, -np.inf, np.inf, len(y))
+        own = {s: _line(np.exp(x[s_of == j]), np.exp(y[s_of == j]), sigma[s_of == j])["alpha"]
+               for j, s in enumerate(seeds)}
+        alpha_sd = float(np.std(list(own.values()), ddof=1)) if len(seeds) > 1 else math.nan
+        alpha_err_fit = float(math.sqrt(cov[0, 0]))
+        alpha_err = max(alpha_err_fit, alpha_sd / math.sqrt(len(seeds))) if len(seeds) > 1 else alpha_err_fit
+        out.append({**res, "status": "ok", "alpha": float(q[0]), "alpha_err": alpha_err,
+                    "alpha_err_fit": alpha_err_fit, "alpha_sd": alpha_sd, "log_C": float(np.mean(q[1:])),
+                    "seeds": [{"seed": int(s), "log_C": float(q[1 + j]), "alpha_own": float(own[s])}
+                              for j, s in enumerate(seeds)],
+                    "chi2": chi2, "dof": dof})
+    return out
+
+
 def fit_ordered(cells: pd.DataFrame) -> dict:
     g, left_out = _select(cells, ORDERED, None, lambda c: c.regime == ORDERED)
     res = {"n_cells": int(len(g)), "left_out": left_out}
@@ -184,13 +235,6 @@ def _phi_c_rows(q, err, forces) -> list[dict]:
              "A": math.exp(q[1 + k])} for k, f in enumerate(forces)]
 
 
-def seed_flows(runs: pd.DataFrame) -> pd.DataFrame:
-    """Each seed's flows table (merge.flow_table of its runs alone: each flow one run, with
-    that run's own error), stacked, with a `seed` column."""
-    return pd.concat([flow_table(own).assign(seed=seed) for seed, own in runs.groupby("seed", sort=True)],
-                     ignore_index=True)
-
-
 def fit_divergence_shifted(runs: pd.DataFrame, phi_min: float, phi_max: float) -> dict:
     """The joint divergence fit over every stationary disordered run, each weighed by its own
     error, with each seed's walls as a shift of phi_c: eta = A(F) (phi_c(F) + d_seed - phi)^(-b),
@@ -252,6 +296,7 @@ def fit_all(flows: pd.DataFrame, fits: dict, runs: pd.DataFrame | None = None) -
               "ordered": fit_ordered(flows)}
     if runs is not None:
         result["divergence_shifted"] = fit_divergence_shifted(runs, fits["phi_min"], fits["phi_max"])
+        result["bagnold_seeded"] = fit_bagnold_seeded(runs, fits["bagnold_max_study_force"])
     return result
 
 
@@ -277,6 +322,9 @@ def fits_table(result: dict) -> pd.DataFrame:
         rows.append(row("phi_c(F)", divergence, c["phi_c"], c["phi_c_err"], force=c["study_force"]))
     rows.append(row("alpha (ordered, eta ~ F^alpha)", ordered, ordered.get("alpha", math.nan),
                     ordered.get("alpha_err", math.nan)))
+    for b in result.get("bagnold_seeded", []):
+        rows.append(row("alpha, seed amplitudes (eta ~ C_seed F^alpha)", b, b.get("alpha", math.nan),
+                        b.get("alpha_err", math.nan), phi=b["phi"]))
     shifted = result.get("divergence_shifted")
     if shifted is not None:
         ok = shifted["status"] == "ok"
