@@ -8,9 +8,11 @@
 # state kept in reports/reproduction/mid-h0.35/phi_scan_state (reports/reproduction/state.py):
 #     snakemake --cores 2 --configfile config/reproduction_phi_scan.yaml
 # reports/reproduction/draw.py merges both directories' runs into the report's tables.
+# F = 1000, the study's smallest force, came last (the fifteenth session): where alpha -> 1/2
+# should show, if anywhere.
 grid:
   phi: [0.573, 0.58, 0.587]
-  study_force: [4000, 10000, 40000, 100000]
+  study_force: [1000, 4000, 10000, 40000, 100000]
   seeds: [1, 2]
 engine:
   reading: mid-h0.35
