@@ -17,6 +17,7 @@ import os
 import sys
 import tempfile
 
+import numpy as np
 import pandas as pd
 import xarray as xr
 import yaml
@@ -69,7 +70,9 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
     flows = flow_table(runs)
     flows.round(5).to_csv(os.path.join(out, "flows.csv"), index=False)
     ts = cfg["figures"]["timeseries"]
-    for force in sorted(set(ds.study_force.values)):
+    # Fig. 1 at each force where one of its phi ran (the phi scan's F = 1e3 has none of them)
+    shown = runs[np.isclose(runs.phi.to_numpy(float)[:, None], ts["phi"]).any(axis=1)]
+    for force in sorted(set(shown.study_force)):
         tag = f"F{force:g}"
         figures.fig_vshear(ds, force, ts["phi"], os.path.join(out, f"fig1_vshear_{tag}"))
         figures.fig_order(ds, force, ts["phi"], os.path.join(out, f"fig1_order_{tag}"))
