@@ -20,7 +20,8 @@
 # disordered cell has them: the shifts fitted before them said which seeds' walls let each cell
 # flow, and how fast (a test of the fit, reports/reproduction/README.md). Seeds 5 and 6 there
 # are a fifth and sixth pair of walls watched for the jump (to t = 1000 and on: the long_stage
-# overlays).
+# overlays). 0.593 at F = 1000, the study's smallest force, is Bagnold's alpha at small F
+# beside the phi scan's (the fifteenth session).
 grid:
   phi: [0.593, 0.608, 0.614]
   study_force: [4000, 10000, 40000, 100000]
@@ -31,6 +32,7 @@ grid:
   extra_seeds:
     - {phi: [0.593, 0.608, 0.614], study_force: [4000, 10000, 40000, 100000], seeds: [3, 4]}
     - {phi: [0.608], study_force: [40000], seeds: [5, 6]}
+    - {phi: [0.593], study_force: [1000], seeds: [1, 2]}
 engine:
   reading: mid-h0.35
   lx: 16

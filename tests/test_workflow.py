@@ -39,11 +39,13 @@ def test_lint_is_clean(workdir):
 def test_dry_run_plans_every_cell(workdir, configfile):
     cfg = yaml.safe_load((workdir / configfile).read_text())
     g = cfg["grid"]
-    o = g.get("ordered_starts", {})
-    n_forces = lambda section: max((len(section.get(k, [])) for k in ("force", "stress", "study_force")), default=0)
-    expected = len(g["seeds"]) * (len(g["phi"]) * n_forces(g) + len(o.get("phi", [])) * n_forces(o))
-    # the shipped configs' extra seeds are seeds the grid does not run
-    expected += sum(len(e["phi"]) * n_forces(e) * len(set(e["seeds"]) - set(g["seeds"])) for e in g.get("extra_seeds", []))
+    forces = lambda section: next((section[k] for k in ("force", "stress", "study_force") if k in section), [])
+    runs = lambda start, section, seeds: {(start, phi, f, seed) for phi in section.get("phi", [])
+                                          for f in forces(section) for seed in seeds}
+    planned = runs("disordered", g, g["seeds"]) | runs("ordered", g.get("ordered_starts", {}), g["seeds"])
+    for extra in g.get("extra_seeds", []):      # a run the grid has already is not planned twice
+        planned |= runs(extra.get("start", "disordered"), extra, extra["seeds"])
+    expected = len(planned)
     r = _smk(workdir, "-n", "--configfile", configfile)
     assert r.returncode == 0, r.stderr
     counts = _planned(r.stdout)
