@@ -1,5 +1,6 @@
 """Fig. 2's sections: each sphere drawn as its cut by the plane, the plates' beads where they
-are; Figs. 3 and 4: the flows the fits leave out drawn apart, and Fig. 3 the fit with seed amplitudes."""
+are; Figs. 3 and 4: the flows the fits leave out drawn apart; Fig. 3: the fit with one
+amplitude per seed."""
 import numpy as np
 import pytest
 import xarray as xr

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from engine.analysis.fits import (fit_all, fit_bagnold, fit_bagnold_seeded, fit_divergence, fit_divergence_shifted, fit_each_seed,
-                                  fit_ordered, fits_table, shift_predictions)
+from engine.analysis.fits import (fit_all, fit_bagnold, fit_bagnold_seeded, fit_divergence, fit_divergence_shifted,
+                                  fit_each_seed, fit_ordered, fits_table, shift_predictions)
 from engine.analysis.merge import flow_table, merge_runs
 from engine.analysis.regimes import Thresholds
 from test_merge import _fake_run
