@@ -163,16 +163,17 @@ def test_each_seeds_grid_is_fitted_alone(tmp_path):
     assert phi_c[1] + 1e-3 < pooled < phi_c[2] - 1e-3
 
 
-def _shifted_grid(tmp_path, grid):
-    """Runs of a disordered start on eta = 30 (phi_c(F) + d_seed - phi)^-0.8; grid: (seed, phi,
-    F) -> d_seed, a run at or above its own phi_c arrested. Returns merge_runs' per-run table."""
+def _shifted_grid(tmp_path, grid, a=0.0):
+    """Runs of a disordered start on eta = 30 (F / 1e4)^a (phi_c(F) + d_seed - phi)^-0.8; grid:
+    (seed, phi, F) -> d_seed, a run at or above its own phi_c arrested. Returns merge_runs'
+    per-run table."""
     wobble = 1 + 0.002 * np.sin(np.linspace(0, 60, 201))
     phi_c = {1e4: 0.61, 4e4: 0.62}
     cells, paths = [], []
     for (seed, phi, force), shift in grid.items():
         p = tmp_path / f"phi{phi}_F{force:g}_s{seed}.nc"
         gap = phi_c[force] + shift - phi
-        _fake_run(p, force / (30.0 * gap ** -0.8) * wobble if gap > 0 else 0.0, force=force)
+        _fake_run(p, force / (30.0 * (force / 1e4) ** a * gap ** -0.8) * wobble if gap > 0 else 0.0, force=force)
         cells.append(dict(start="disordered", phi=f"{phi:.3f}", force=f"{force:g}", seed=str(seed)))
         paths.append(str(p))
     return merge_runs(cells, paths, Thresholds(), plate_area=256.0)[1], phi_c
@@ -234,6 +235,25 @@ def test_the_cell_fits_leave_out_a_cell_where_some_seeds_arrest(tmp_path):
     shifted = result["divergence_shifted"]
     assert [d["n_runs"] for d in shifted["shifts"]] == [8, 9]
     assert shifted["b"] == pytest.approx(0.8, abs=0.01)
+
+
+def test_the_divergence_fits_give_bagnolds_exponent_at_a_fixed_distance_from_jamming(tmp_path):
+    """eta = 30 (F / 1e4)^0.5 (phi_c(F) + d_seed - phi)^-0.8 with phi_c rising from 0.61 to 0.62:
+    at fixed phi eta rises as F^0.08-0.37 (the gap to phi_c widens with F), but A(F) goes as
+    F^0.5, and both divergence fits say so (the seed-shift fit to 1e-3; the pooled one within
+    its floor-wide error), in fits.csv too."""
+    shifts = {1: -0.003, 2: 0.003}
+    grid = {(seed, phi, f): shifts[seed] for seed in (1, 2) for phi in (0.57, 0.58, 0.59, 0.60) for f in (1e4, 4e4)}
+    runs, _ = _shifted_grid(tmp_path, grid, a=0.5)
+    fits = {"bagnold_max_study_force": 4e4, "phi_min": 0.5, "phi_max": 0.7}
+    result = fit_all(flow_table(runs), fits, runs)
+    shifted, pooled = result["divergence_shifted"], result["divergence"]
+    assert shifted["a"] == pytest.approx(0.5, abs=1e-3) and 0 < shifted["a_err"] < 0.01
+    assert pooled["a"] == pytest.approx(0.5, abs=3 * pooled["a_err"])
+    assert max(b["alpha"] for b in result["bagnold_seeded"]) < 0.4        # at fixed phi
+    table = fits_table(result).set_index("quantity")
+    assert table.loc["a, seed shifts (A(F) ~ F^a)", "value"] == pytest.approx(shifted["a"])
+    assert table.loc["a (A(F) ~ F^a)", "error"] == pytest.approx(pooled["a_err"])
 
 
 def test_a_seed_shift_fit_predicts_the_runs_it_did_not_see(tmp_path):

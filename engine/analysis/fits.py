@@ -3,7 +3,8 @@
 - Bagnold: at each phi, eta = C F^alpha over disordered-flow cells (disordered start)
   with F <= max_force.
 - Divergence: one joint fit eta = A(F) (phi_c(F) - phi)^(-b) over disordered-flow cells
-  with phi in [phi_min, phi_max], b shared by every F.
+  with phi in [phi_min, phi_max], b shared by every F; and a of A(F) ~ F^a, Bagnold's
+  exponent at a fixed distance from jamming.
 - Ordered flow: eta = C F^alpha over ordered-flow cells (all phi together).
 - Divergence with seed shifts (given the per-run table): the same joint fit over every
   stationary disordered run, each seed's walls shifting phi_c by d_seed (fit_divergence_shifted).
@@ -225,7 +226,20 @@ def fit_divergence(cells: pd.DataFrame, phi_min: float, phi_max: float) -> dict:
     q, cov, chi2, dof = _joint(data, forces)
     err = np.sqrt(np.diag(cov))
     return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]), "phi_c": _phi_c_rows(q, err, forces),
-            "chi2": chi2, "dof": dof}
+            **_amplitude_exponent(q, cov, forces), "chi2": chi2, "dof": dof}
+
+
+def _amplitude_exponent(q, cov, forces) -> dict:
+    """a of A(F) ~ F^a, the least-squares slope of _joint's log A(F) against log F, and its
+    error from the fit's covariance (A's are correlated with b and phi_c). With b and phi_c(F)
+    fitted, a is Bagnold's exponent at a fixed distance from jamming, phi_c(F) - phi."""
+    nf = len(forces)
+    if nf < 2:
+        return {}
+    x = np.log(np.asarray(forces, float))
+    weights = np.zeros(len(q))
+    weights[1:1 + nf] = (x - x.mean()) / np.sum((x - x.mean()) ** 2)
+    return {"a": float(weights @ q), "a_err": float(math.sqrt(weights @ cov @ weights))}
 
 
 def _phi_c_rows(q, err, forces) -> list[dict]:
@@ -260,6 +274,7 @@ def fit_divergence_shifted(runs: pd.DataFrame, phi_min: float, phi_max: float) -
         c["phi_c_err_fit"] = c["phi_c_err"]
         c["phi_c_err"] = math.hypot(c["phi_c_err_fit"], shift_sd / math.sqrt(len(seeds)))
     return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]), "phi_c": phi_c,
+            **_amplitude_exponent(q, cov, forces),
             "shifts": [{"seed": int(s), "shift": float(shift[j]), "shift_err": float(shift_err[j]),
                         "n_runs": int((data.seed == s).sum())} for j, s in enumerate(seeds)],
             "shift_sd": shift_sd, "chi2": chi2, "dof": dof}
@@ -320,6 +335,8 @@ def fits_table(result: dict) -> pd.DataFrame:
                     divergence.get("b_err", math.nan)))
     for c in divergence.get("phi_c", []) if ok else []:
         rows.append(row("phi_c(F)", divergence, c["phi_c"], c["phi_c_err"], force=c["study_force"]))
+    if "a" in divergence:
+        rows.append(row("a (A(F) ~ F^a)", divergence, divergence["a"], divergence["a_err"]))
     rows.append(row("alpha (ordered, eta ~ F^alpha)", ordered, ordered.get("alpha", math.nan),
                     ordered.get("alpha_err", math.nan)))
     for b in result.get("bagnold_seeded", []):
@@ -332,6 +349,8 @@ def fits_table(result: dict) -> pd.DataFrame:
                         shifted.get("b_err", math.nan)))
         for c in shifted["phi_c"] if ok else []:
             rows.append(row("phi_c(F), seeds' mean", shifted, c["phi_c"], c["phi_c_err"], force=c["study_force"]))
+        if "a" in shifted:
+            rows.append(row("a, seed shifts (A(F) ~ F^a)", shifted, shifted["a"], shifted["a_err"]))
         for d in shifted["shifts"] if ok else []:
             rows.append(row("d_seed (the seed's shift of phi_c)", shifted, d["shift"], d["shift_err"], seed=d["seed"]))
         if ok:
