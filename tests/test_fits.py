@@ -64,19 +64,23 @@ def test_transient_and_jammed_cells_are_left_out_and_counted():
     assert table.dof[0] == 0                          # two cells, two parameters: the fit is exact
 
 
-def _bagnold_runs(tmp_path, amplitude, forces=(1e3, 4e3, 1e4), phi=0.59):
-    """merge_runs' per-run table of eta = amplitude[seed] F^0.4 at one phi, each run with its
-    own small error (a wobble of 0.2 % in v_shear)."""
+def _grid_runs(tmp_path, eta_of: dict):
+    """merge_runs' per-run table of disordered starts, one run per (seed, phi, F) -> eta of
+    eta_of (0: an arrested run), each with its own small error (a wobble of 0.2 % in v_shear)."""
     wobble = 1 + 0.002 * np.sin(np.linspace(0, 60, 201))
     cells, paths = [], []
-    for (seed, force), a in amplitude.items():
-        if force not in forces:
-            continue
-        p = tmp_path / f"F{force:g}_s{seed}.nc"
-        _fake_run(p, force / (a * force ** 0.4) * wobble, force=force)
+    for (seed, phi, force), eta in eta_of.items():
+        p = tmp_path / f"phi{phi}_F{force:g}_s{seed}.nc"
+        _fake_run(p, force / eta * wobble if eta > 0 else 0.0, force=force)
         cells.append(dict(start="disordered", phi=f"{phi:.3f}", force=f"{force:g}", seed=str(seed)))
         paths.append(str(p))
     return merge_runs(cells, paths, Thresholds(), plate_area=256.0)[1]
+
+
+def _bagnold_runs(tmp_path, amplitude, forces=(1e3, 4e3, 1e4), phi=0.59):
+    """Runs of eta = amplitude[seed, F] F^0.4 at one phi (_grid_runs)."""
+    return _grid_runs(tmp_path, {(seed, phi, force): a * force ** 0.4 for (seed, force), a in amplitude.items()
+                                 if force in forces})
 
 
 def test_the_seed_amplitude_fit_knows_alpha_where_the_seeds_walls_scatter_eta(tmp_path):
@@ -142,16 +146,9 @@ def test_ordered_flow_exponent():
 def test_each_seeds_grid_is_fitted_alone(tmp_path):
     """Two seeds whose walls shift phi_c (0.62 and 0.63, b = 0.8 in both): fitted apart, each
     seed's grid gives back its own phi_c and b; pooled, phi_c falls between them."""
-    wobble = 1 + 0.002 * np.sin(np.linspace(0, 60, 201))
     phi_c, force = {1: 0.62, 2: 0.63}, 4e4
-    cells, paths = [], []
-    for seed in phi_c:
-        for phi in (0.57, 0.58, 0.59, 0.60):
-            p = tmp_path / f"phi{phi}_s{seed}.nc"
-            _fake_run(p, force / (30.0 * (phi_c[seed] - phi) ** -0.8) * wobble, force=force)
-            cells.append(dict(start="disordered", phi=f"{phi:.3f}", force=f"{force:g}", seed=str(seed)))
-            paths.append(str(p))
-    _, runs, _ = merge_runs(cells, paths, Thresholds(), plate_area=256.0)
+    runs = _grid_runs(tmp_path, {(seed, phi, force): 30.0 * (phi_c[seed] - phi) ** -0.8
+                                 for seed in phi_c for phi in (0.57, 0.58, 0.59, 0.60)})
     fits = {"bagnold_max_study_force": 1e4, "phi_min": 0.5, "phi_max": 0.7}
     each = fit_each_seed(runs, fits)
     for seed, want in phi_c.items():
@@ -167,16 +164,13 @@ def _shifted_grid(tmp_path, grid, a=0.0):
     """Runs of a disordered start on eta = 30 (F / 1e4)^a (phi_c(F) + d_seed - phi)^-0.8; grid:
     (seed, phi, F) -> d_seed, a run at or above its own phi_c arrested. Returns merge_runs'
     per-run table."""
-    wobble = 1 + 0.002 * np.sin(np.linspace(0, 60, 201))
     phi_c = {1e4: 0.61, 4e4: 0.62}
-    cells, paths = [], []
-    for (seed, phi, force), shift in grid.items():
-        p = tmp_path / f"phi{phi}_F{force:g}_s{seed}.nc"
+
+    def eta(phi, force, shift):
         gap = phi_c[force] + shift - phi
-        _fake_run(p, force / (30.0 * (force / 1e4) ** a * gap ** -0.8) * wobble if gap > 0 else 0.0, force=force)
-        cells.append(dict(start="disordered", phi=f"{phi:.3f}", force=f"{force:g}", seed=str(seed)))
-        paths.append(str(p))
-    return merge_runs(cells, paths, Thresholds(), plate_area=256.0)[1], phi_c
+        return 30.0 * (force / 1e4) ** a * gap ** -0.8 if gap > 0 else 0.0
+    return _grid_runs(tmp_path, {(seed, phi, force): eta(phi, force, shift)
+                                 for (seed, phi, force), shift in grid.items()}), phi_c
 
 
 def test_the_seed_shift_fit_gives_back_each_seeds_walls(tmp_path):
