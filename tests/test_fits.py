@@ -269,6 +269,32 @@ def test_a_seed_shift_fit_predicts_the_runs_it_did_not_see(tmp_path):
     assert math.isnan(table.loc[1, "eta_ratio"])
 
 
+def test_a_seed_shift_prediction_error_covers_the_runs_scatter(tmp_path):
+    """Each run's eta scattered by 5 % (and said to be): over 100 such grids, the predictions
+    for seed 3's runs at 0.58 and 0.60 (F = 4e4), which the fit did not see, scatter as the
+    fit's covariance says, and the measured runs fall about them with pulls of unit spread;
+    closer to phi_c the prediction is less sure."""
+    shifts = {1: -0.003, 2: 0.0, 3: 0.003}
+    grid = {(seed, phi, f): shifts[seed] for seed in (1, 2) for phi in (0.57, 0.58, 0.59, 0.60) for f in (1e4, 4e4)}
+    grid.update({(3, phi, f): shifts[3] for phi in (0.58, 0.60) for f in (1e4, 4e4)})
+    exact, _ = _shifted_grid(tmp_path, grid)
+    unseen = ((exact.seed == 3) & (exact.study_force == 4e4)).to_numpy()
+    rng = np.random.default_rng(7)
+    predicted, fit_part, pulls = [], [], []
+    for _ in range(100):
+        runs = exact.assign(eta=exact.eta * np.exp(rng.normal(0, 0.05, len(exact))))
+        runs = runs.assign(eta_sem=0.05 * runs.eta)
+        fit = fit_divergence_shifted(runs[~unseen], 0.5, 0.7)
+        table = shift_predictions(fit, runs[unseen]).set_index("phi")
+        predicted.append(np.log(table.eta_predicted.to_numpy()))
+        fit_part.append(np.sqrt(table.log_eta_err.to_numpy() ** 2 - fit["log_residual_sd"] ** 2))
+        pulls.append(table.pull.to_numpy())
+    predicted, fit_part, pulls = map(np.array, (predicted, fit_part, pulls))
+    assert np.all(fit_part[:, 1] > 1.1 * fit_part[:, 0])             # 0.60 is nearer phi_c (gap 0.023, not 0.043)
+    assert np.std(predicted, axis=0) == pytest.approx(np.mean(fit_part, axis=0), rel=0.25)
+    assert np.std(pulls) == pytest.approx(1.0, abs=0.2)
+
+
 def test_the_seed_shift_fit_needs_two_seeds(tmp_path):
     runs, _ = _shifted_grid(tmp_path, {(1, phi, 4e4): 0.0 for phi in (0.57, 0.58, 0.59)})
     fit = fit_divergence_shifted(runs, 0.5, 0.7)

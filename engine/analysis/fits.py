@@ -273,11 +273,33 @@ def fit_divergence_shifted(runs: pd.DataFrame, phi_min: float, phi_max: float) -
     for c in phi_c:        # the seeds' mean phi_c: its error carries the walls' own spread too
         c["phi_c_err_fit"] = c["phi_c_err"]
         c["phi_c_err"] = math.hypot(c["phi_c_err_fit"], shift_sd / math.sqrt(len(seeds)))
+    log_residual = np.array([_log_eta_and_gradient(q, nf, forces.index(r.study_force), seeds.index(r.seed), r.phi)[0]
+                             for r in data.itertuples()]) - np.log(data.eta_mean.to_numpy(float))
     return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]), "phi_c": phi_c,
             **_amplitude_exponent(q, cov, forces),
             "shifts": [{"seed": int(s), "shift": float(shift[j]), "shift_err": float(shift_err[j]),
                         "n_runs": int((data.seed == s).sum())} for j, s in enumerate(seeds)],
-            "shift_sd": shift_sd, "chi2": chi2, "dof": dof}
+            "shift_sd": shift_sd, "chi2": chi2, "dof": dof,
+            "log_residual_sd": float(np.sqrt(np.sum(log_residual ** 2) / dof)) if dof > 0 else math.nan,
+            "q": q.tolist(), "covariance": cov.tolist()}
+
+
+def _log_eta_and_gradient(q, nf: int, k: int, j: int, phi: float) -> tuple[float, np.ndarray]:
+    """log eta = log A_k - b log(phi_c_k + d_j - phi) of _joint's seed-shift model, at force
+    index k and seed index j, and its gradient in q (the first seed's shift is minus the sum of
+    the others'); log eta = inf where the gap is not positive."""
+    q = np.asarray(q, float)
+    d = q[1 + 2 * nf:]
+    gap = q[1 + nf + k] + (d[j - 1] if j else -d.sum()) - phi
+    if gap <= 0:
+        return math.inf, np.full(len(q), math.nan)
+    grad = np.zeros(len(q))
+    grad[0], grad[1 + k], grad[1 + nf + k] = -math.log(gap), 1.0, -q[0] / gap
+    if j:
+        grad[1 + 2 * nf + j - 1] = -q[0] / gap
+    else:
+        grad[1 + 2 * nf:] = q[0] / gap
+    return float(q[1 + k] - q[0] * math.log(gap)), grad
 
 
 def shift_predictions(fit: dict, runs: pd.DataFrame) -> pd.DataFrame:
@@ -285,20 +307,27 @@ def shift_predictions(fit: dict, runs: pd.DataFrame) -> pd.DataFrame:
     of its forces, of a seed it has a shift for: each seed's walls have their own jamming point
     phi_c(F) + d_seed, a run above it arrests, and one below it flows with eta = A(F) (phi_c(F)
     + d_seed - phi)^-b. Beside it, what the run gave (eta_ratio: measured over predicted). For
-    runs the fit did not see, a test of the fit."""
-    shift = {s["seed"]: s["shift"] for s in fit["shifts"]}
-    by_force = {c["study_force"]: c for c in fit["phi_c"]}
-    runs = runs[(runs.start == "disordered") & runs.study_force.isin(list(by_force)) & runs.seed.isin(list(shift))]
+    runs the fit did not see, a test of the fit. The prediction's relative error (log_eta_err)
+    is the fit's (its covariance: b, A(F), phi_c(F) and the shift) and one run's scatter about
+    the fit (log_residual_sd) in quadrature; pull = log(eta_ratio) / log_eta_err. A run that
+    has not been run (regime missing) gets the prediction alone."""
+    seeds = [s["seed"] for s in fit["shifts"]]
+    forces = [c["study_force"] for c in fit["phi_c"]]
+    q, cov, nf = fit["q"], np.asarray(fit["covariance"], float), len(forces)
+    runs = runs[(runs.start == "disordered") & runs.study_force.isin(forces) & runs.seed.isin(seeds)]
     rows = []
     for r in runs.sort_values(["study_force", "phi", "seed"]).itertuples():
-        c = by_force[r.study_force]
-        own = c["phi_c"] + shift[r.seed]
-        gap = own - r.phi
-        eta = c["A"] * gap ** -fit["b"] if gap > 0 else math.inf
-        rows.append({"phi": r.phi, "study_force": r.study_force, "seed": r.seed, "own_phi_c": own, "gap": gap,
-                     "predicted": "flows" if gap > 0 else "arrests", "eta_predicted": eta, "regime": r.regime,
-                     "stationary": r.stationary, "t_end": r.t_end, "eta": r.eta, "eta_sem": r.eta_sem,
-                     "eta_ratio": r.eta / eta if gap > 0 and math.isfinite(r.eta) else math.nan})
+        k, j = forces.index(r.study_force), seeds.index(r.seed)
+        log_eta, grad = _log_eta_and_gradient(q, nf, k, j, r.phi)
+        flows = math.isfinite(log_eta)
+        log_err = math.sqrt(grad @ cov @ grad + fit["log_residual_sd"] ** 2) if flows else math.nan
+        ratio = r.eta / math.exp(log_eta) if flows and math.isfinite(r.eta) else math.nan
+        rows.append({"phi": r.phi, "study_force": r.study_force, "seed": r.seed,
+                     "own_phi_c": fit["phi_c"][k]["phi_c"] + fit["shifts"][j]["shift"],
+                     "gap": fit["phi_c"][k]["phi_c"] + fit["shifts"][j]["shift"] - r.phi,
+                     "predicted": "flows" if flows else "arrests", "eta_predicted": math.exp(log_eta),
+                     "log_eta_err": log_err, "regime": r.regime, "stationary": r.stationary, "t_end": r.t_end,
+                     "eta": r.eta, "eta_sem": r.eta_sem, "eta_ratio": ratio, "pull": math.log(ratio) / log_err})
     return pd.DataFrame(rows)
 
 

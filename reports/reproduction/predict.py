@@ -5,6 +5,10 @@ above it a run arrests, below it it flows with eta = A(F) (phi_c(F) + d_seed - p
 
     python reports/reproduction/predict.py EARLIER_RUNS.csv LATER_RUNS.csv OUT.csv PHI_MIN PHI_MAX
     # e.g. the twelfth session's table (git show 9676f96:reports/reproduction/mid-h0.35/runs.csv)
+
+LATER_RUNS.csv may be runs not yet run: columns start, phi, study_force and seed are enough,
+and the prediction (with its error, log_eta_err) is written before there is anything to
+set beside it.
 """
 import sys
 
@@ -13,10 +17,12 @@ import pandas as pd
 from engine.analysis.fits import fit_divergence_shifted, shift_predictions
 
 KEY = ["start", "phi", "study_force", "seed"]
+MEASURED = ["regime", "stationary", "t_end", "eta", "eta_sem"]     # what a run not yet run lacks
 
 
 def main(earlier_csv: str, later_csv: str, out: str, phi_min: float, phi_max: float) -> None:
     earlier, later = pd.read_csv(earlier_csv), pd.read_csv(later_csv)
+    later = later.reindex(columns=list(later.columns) + [c for c in MEASURED if c not in later.columns])
     fit = fit_divergence_shifted(earlier, phi_min, phi_max)
     if fit["status"] != "ok":
         raise SystemExit(f"{earlier_csv} gives no seed-shift fit: {fit['status']}")
