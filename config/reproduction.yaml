@@ -35,8 +35,8 @@ grid:
     - {phi: [0.593, 0.608, 0.614], study_force: [4000, 10000, 40000, 100000], seeds: [3, 4]}
     - {phi: [0.608], study_force: [40000], seeds: [5, 6, 7]}
     - {phi: [0.593], study_force: [1000], seeds: [1, 2]}
-    - {phi: [0.619, 0.624], study_force: [100000], seeds: [1, 2]}
-    - {phi: [0.624], study_force: [100000], seeds: [3, 4]}
+    - {phi: [0.619, 0.624], study_force: [100000], seeds: [1, 2, 3]}
+    - {phi: [0.624], study_force: [100000], seeds: [4]}
 engine:
   reading: mid-h0.35
   lx: 16
