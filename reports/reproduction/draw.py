@@ -25,7 +25,7 @@ import yaml
 from engine.analysis import figures
 from engine.analysis.fits import fit_all, fit_each_seed, fits_table, seed_flows
 from engine.analysis.merge import RUN_COLUMNS_SHOWN, flow_table, merge_runs
-from engine.analysis.regimes import Thresholds
+from engine.analysis.regimes import ORDERED, Thresholds
 from engine.analysis.stationarity import Criteria
 from engine.simulation import write_run_from_checkpoint
 
@@ -76,6 +76,15 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
         tag = f"F{force:g}"
         figures.fig_vshear(ds, force, ts["phi"], os.path.join(out, f"fig1_vshear_{tag}"))
         figures.fig_order(ds, force, ts["phi"], os.path.join(out, f"fig1_order_{tag}"))
+    # Fig. 1 of the three densest phi at each force where some ran above Fig. 1's (claim e's
+    # cells at F = 1e5, nearer this reading's phi_c(F) than the study's phi)
+    disordered = runs[runs.start == "disordered"]
+    for force in sorted(set(disordered.study_force)):
+        phis = sorted(set(disordered.phi[disordered.study_force == force]))[-3:]
+        if phis[-1] > max(ts["phi"]) + 1e-9:
+            tag = f"F{force:g}_densest"
+            figures.fig_vshear(ds, force, phis, os.path.join(out, f"fig1_vshear_{tag}"))
+            figures.fig_order(ds, force, phis, os.path.join(out, f"fig1_order_{tag}"))
     # the ordered starts' Fig. 1, at each force where one ran (claims c and g)
     ordered = runs[runs.start == "ordered"]
     for force in sorted(set(ordered.study_force)):
@@ -92,6 +101,11 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
         figures.fig_sections(xr.load_dataset(section[0]), os.path.join(out, "fig2_sections"))
     else:
         print(f"no Fig. 2: the sections' run {name} is not there yet", file=sys.stderr)
+    # Fig. 2 of every disordered start that ordered (claim b: the study's ordered state from a
+    # disordered start, before and after its jump)
+    for r in runs[(runs.start == "disordered") & (runs.regime == ORDERED)].itertuples():
+        figures.fig_sections(xr.load_dataset(r.path),
+                             os.path.join(out, f"fig2_sections_phi{r.phi:.3f}_F{r.study_force:g}_seed{r.seed}"))
     fits = fit_all(flows, cfg["fits"], runs)
     fits_table(fits).to_csv(os.path.join(out, "fits.csv"), index=False)
     # each seed's walls alone: how far a pair of plates moves b, phi_c and the exponents
