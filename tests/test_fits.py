@@ -260,13 +260,16 @@ def test_a_seed_shift_fit_predicts_the_runs_it_did_not_see(tmp_path):
     unseen = (runs.seed == 3) & (runs.phi == 0.59)
     fit = fit_divergence_shifted(runs[~unseen], 0.5, 0.7)
     beyond = runs[unseen].assign(seed=1, phi=0.608, regime="jammed", eta=math.inf)   # seed 1's phi_c(1e4): 0.607
-    table = shift_predictions(fit, pd.concat([runs[unseen], beyond], ignore_index=True)).set_index("seed")
+    ordered = runs[unseen].assign(seed=2, regime="ordered", eta=runs[unseen].eta / 4)  # faster, not disordered flow
+    table = shift_predictions(fit, pd.concat([runs[unseen], beyond, ordered], ignore_index=True)).set_index("seed")
     assert table.loc[3, "predicted"] == "flows"
     assert table.loc[3, "own_phi_c"] == pytest.approx(phi_c[1e4] + 0.003, abs=3e-4)
     assert table.loc[3, "eta_predicted"] == pytest.approx(30.0 * (0.613 - 0.59) ** -0.8, rel=0.02)
     assert table.loc[3, "eta_ratio"] == pytest.approx(1.0, abs=0.02)
     assert table.loc[1, "predicted"] == "arrests" and math.isinf(table.loc[1, "eta_predicted"])
     assert math.isnan(table.loc[1, "eta_ratio"])
+    assert table.loc[2, "predicted"] == "flows" and math.isnan(table.loc[2, "eta_ratio"])
+    assert math.isnan(table.loc[2, "pull"]) and math.isfinite(table.loc[3, "pull"])
 
 
 def test_a_seed_shift_prediction_error_covers_the_runs_scatter(tmp_path):

@@ -310,7 +310,7 @@ def shift_predictions(fit: dict, runs: pd.DataFrame) -> pd.DataFrame:
     runs the fit did not see, a test of the fit. The prediction's relative error (log_eta_err)
     is the fit's (its covariance: b, A(F), phi_c(F) and the shift) and one run's scatter about
     the fit (log_residual_sd) in quadrature; pull = log(eta_ratio) / log_eta_err. A run that
-    has not been run (regime missing) gets the prediction alone."""
+    has not been run (regime missing), or that ordered, gets the prediction alone."""
     seeds = [s["seed"] for s in fit["shifts"]]
     forces = [c["study_force"] for c in fit["phi_c"]]
     q, cov, nf = fit["q"], np.asarray(fit["covariance"], float), len(forces)
@@ -321,7 +321,8 @@ def shift_predictions(fit: dict, runs: pd.DataFrame) -> pd.DataFrame:
         log_eta, grad = _log_eta_and_gradient(q, nf, k, j, r.phi)
         flows = math.isfinite(log_eta)
         log_err = math.sqrt(grad @ cov @ grad + fit["log_residual_sd"] ** 2) if flows else math.nan
-        ratio = r.eta / math.exp(log_eta) if flows and math.isfinite(r.eta) else math.nan
+        # the model is disordered flow's: an ordered run's eta is not a test of it
+        ratio = r.eta / math.exp(log_eta) if flows and r.regime == DISORDERED and math.isfinite(r.eta) else math.nan
         rows.append({"phi": r.phi, "study_force": r.study_force, "seed": r.seed,
                      "own_phi_c": fit["phi_c"][k]["phi_c"] + fit["shifts"][j]["shift"],
                      "gap": fit["phi_c"][k]["phi_c"] + fit["shifts"][j]["shift"] - r.phi,
