@@ -323,9 +323,8 @@ def shift_predictions(fit: dict, runs: pd.DataFrame) -> pd.DataFrame:
         log_err = math.sqrt(grad @ cov @ grad + fit["log_residual_sd"] ** 2) if flows else math.nan
         # the model is disordered flow's: an ordered run's eta is not a test of it
         ratio = r.eta / math.exp(log_eta) if flows and r.regime == DISORDERED and math.isfinite(r.eta) else math.nan
-        rows.append({"phi": r.phi, "study_force": r.study_force, "seed": r.seed,
-                     "own_phi_c": fit["phi_c"][k]["phi_c"] + fit["shifts"][j]["shift"],
-                     "gap": fit["phi_c"][k]["phi_c"] + fit["shifts"][j]["shift"] - r.phi,
+        own = fit["phi_c"][k]["phi_c"] + fit["shifts"][j]["shift"]
+        rows.append({"phi": r.phi, "study_force": r.study_force, "seed": r.seed, "own_phi_c": own, "gap": own - r.phi,
                      "predicted": "flows" if flows else "arrests", "eta_predicted": math.exp(log_eta),
                      "log_eta_err": log_err, "regime": r.regime, "stationary": r.stationary, "t_end": r.t_end,
                      "eta": r.eta, "eta_sem": r.eta_sem, "eta_ratio": ratio, "pull": math.log(ratio) / log_err})
