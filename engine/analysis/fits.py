@@ -170,12 +170,17 @@ def fit_ordered(cells: pd.DataFrame) -> dict:
     return {**res, "status": "ok", **_line(g.study_force.to_numpy(float), g.eta_mean.to_numpy(float), _log_sigma(g))}
 
 
+def _seed_shifts(d: np.ndarray) -> np.ndarray:
+    """Every seed's shift of phi_c from _joint's free ones, d: the first seed's is minus their sum."""
+    return np.concatenate([[-d.sum()], d])
+
+
 def _joint(cells: pd.DataFrame, forces: list[float], seeds: list = ()):
     """Weighted least squares in log eta for q = (b, log A(F)..., phi_c(F)..., d(seed)...):
-    (q, covariance, chi^2, degrees of freedom). With `seeds` (a `seed` column in `cells`),
-    each seed's walls shift its phi_c to phi_c(F) + d_seed, the same shift at every F; the
-    shifts sum to zero, so phi_c(F) is the seeds' mean, and q holds the shifts of every seed
-    but the first (whose shift is minus their sum)."""
+    (q, covariance, chi^2, degrees of freedom, each cell's log residual: fitted - measured).
+    With `seeds` (a `seed` column in `cells`), each seed's walls shift its phi_c to phi_c(F) +
+    d_seed, the same shift at every F; the shifts sum to zero, so phi_c(F) is the seeds' mean,
+    and q holds the shifts of every seed but the first (whose shift is minus their sum)."""
     idx = {f: k for k, f in enumerate(forces)}
     k_of = cells.study_force.map(idx).to_numpy()
     s_of = cells.seed.map({s: j for j, s in enumerate(seeds)}).to_numpy() if len(seeds) else np.zeros(len(cells), int)
@@ -187,8 +192,7 @@ def _joint(cells: pd.DataFrame, forces: list[float], seeds: list = ()):
 
     def residual(q):
         b, log_a, phi_c, d = q[0], q[1:1 + nf], q[1 + nf:1 + 2 * nf], q[1 + 2 * nf:]
-        shift = np.concatenate([[-d.sum()], d])
-        gap = np.maximum(phi_c[k_of] + shift[s_of] - phi, 1e-12)
+        gap = np.maximum(phi_c[k_of] + _seed_shifts(d)[s_of] - phi, 1e-12)
         return (log_a[k_of] - b * np.log(gap) - y) / sigma
 
     # a shifted seed may sit closer to its phi_c than the seeds' mean does: let phi_c(F) fall below
@@ -199,7 +203,8 @@ def _joint(cells: pd.DataFrame, forces: list[float], seeds: list = ()):
     lo = np.concatenate([[0.01], np.full(nf, -np.inf), phi_max + 1e-4 - slack, np.full(nd, -slack)])
     hi = np.concatenate([[10.0], np.full(nf, np.inf), np.full(nf, 0.9), np.full(nd, slack)])
     q0 = np.clip(q0, lo + 1e-9, hi - 1e-9)
-    return _weighted_fit(residual, q0, lo, hi, len(y))
+    q, cov, chi2, dof = _weighted_fit(residual, q0, lo, hi, len(y))
+    return q, cov, chi2, dof, residual(q) * sigma
 
 
 def _divergence_data(cells: pd.DataFrame, phi_min: float, phi_max: float):
@@ -223,7 +228,7 @@ def fit_divergence(cells: pd.DataFrame, phi_min: float, phi_max: float) -> dict:
     data, forces, res = _divergence_data(cells, phi_min, phi_max)
     if not forces:
         return res
-    q, cov, chi2, dof = _joint(data, forces)
+    q, cov, chi2, dof, _ = _joint(data, forces)
     err = np.sqrt(np.diag(cov))
     return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]), "phi_c": _phi_c_rows(q, err, forces),
             **_amplitude_exponent(q, cov, forces), "chi2": chi2, "dof": dof}
@@ -261,7 +266,7 @@ def fit_divergence_shifted(runs: pd.DataFrame, phi_min: float, phi_max: float) -
     res = {**res, "n_seeds": len(seeds)}
     if not forces or len(seeds) < 2:
         return {**res, "status": res.get("status", f"needs stationary disordered runs of >= 2 seeds, has {len(seeds)}")}
-    q, cov, chi2, dof = _joint(data, forces, seeds)
+    q, cov, chi2, dof, log_residual = _joint(data, forces, seeds)
     nf, nd = len(forces), len(seeds) - 1
     # the shifts of all seeds from the q's (d_first = -sum of the others) and their covariance
     to_shift = np.vstack([-np.ones(nd), np.eye(nd)])
@@ -273,8 +278,6 @@ def fit_divergence_shifted(runs: pd.DataFrame, phi_min: float, phi_max: float) -
     for c in phi_c:        # the seeds' mean phi_c: its error carries the walls' own spread too
         c["phi_c_err_fit"] = c["phi_c_err"]
         c["phi_c_err"] = math.hypot(c["phi_c_err_fit"], shift_sd / math.sqrt(len(seeds)))
-    log_residual = np.array([_log_eta_and_gradient(q, nf, forces.index(r.study_force), seeds.index(r.seed), r.phi)[0]
-                             for r in data.itertuples()]) - np.log(data.eta_mean.to_numpy(float))
     return {**res, "status": "ok", "b": float(q[0]), "b_err": float(err[0]), "phi_c": phi_c,
             **_amplitude_exponent(q, cov, forces),
             "shifts": [{"seed": int(s), "shift": float(shift[j]), "shift_err": float(shift_err[j]),
@@ -289,8 +292,7 @@ def _log_eta_and_gradient(q, nf: int, k: int, j: int, phi: float) -> tuple[float
     index k and seed index j, and its gradient in q (the first seed's shift is minus the sum of
     the others'); log eta = inf where the gap is not positive."""
     q = np.asarray(q, float)
-    d = q[1 + 2 * nf:]
-    gap = q[1 + nf + k] + (d[j - 1] if j else -d.sum()) - phi
+    gap = q[1 + nf + k] + _seed_shifts(q[1 + 2 * nf:])[j] - phi
     if gap <= 0:
         return math.inf, np.full(len(q), math.nan)
     grad = np.zeros(len(q))
