@@ -24,7 +24,7 @@
 # beside the phi scan's (the fifteenth session). 0.619 (the study's densest phi) and 0.624 at
 # F = 1e5 are claim (e)'s cells at the distances from this reading's phi_c(1e5) = 0.629 at which
 # the study's eta drops as it orders (the sixteenth session); 0.627 there, and seeds 5-7 of
-# 0.624, ask whether more of the walls order as phi grows (the seventeenth session).
+# 0.624, ask whether more of the walls order as phi grows (0.627 for all seven seeds) (the seventeenth session).
 grid:
   phi: [0.593, 0.608, 0.614]
   study_force: [4000, 10000, 40000, 100000]
@@ -37,7 +37,7 @@ grid:
     - {phi: [0.608], study_force: [40000], seeds: [5, 6, 7]}
     - {phi: [0.593], study_force: [1000], seeds: [1, 2]}
     - {phi: [0.619, 0.624, 0.627], study_force: [100000], seeds: [1, 2, 3]}
-    - {phi: [0.624], study_force: [100000], seeds: [4, 5, 6, 7]}
+    - {phi: [0.624, 0.627], study_force: [100000], seeds: [4, 5, 6, 7]}
 engine:
   reading: mid-h0.35
   lx: 16
