@@ -23,8 +23,8 @@
 # the long_stage overlays). 0.593 at F = 1000, the study's smallest force, is Bagnold's alpha at small F
 # beside the phi scan's (the fifteenth session). 0.619 (the study's densest phi) and 0.624 at
 # F = 1e5 are claim (e)'s cells at the distances from this reading's phi_c(1e5) = 0.629 at which
-# the study's eta drops as it orders (the sixteenth session); 0.627 there, and seeds 5-7 of
-# 0.624, ask whether more of the walls order as phi grows (0.627 for all seven seeds) (the seventeenth session).
+# the study's eta drops as it orders (the sixteenth session); 0.627 there (seeds 1-7) and
+# seeds 5-7 of 0.624 ask whether more of the walls order as phi grows (the seventeenth session).
 grid:
   phi: [0.593, 0.608, 0.614]
   study_force: [4000, 10000, 40000, 100000]
