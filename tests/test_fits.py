@@ -6,8 +6,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from engine.analysis.fits import (fit_all, fit_bagnold, fit_bagnold_seeded, fit_divergence, fit_divergence_shifted,
-                                  fit_each_seed, fit_ordered, fits_table, shift_predictions)
+from engine.analysis.fits import (arrest_band, fit_all, fit_bagnold, fit_bagnold_seeded, fit_divergence,
+                                  fit_divergence_shifted, fit_each_seed, fit_ordered, fits_table, predicted_by_band,
+                                  shift_predictions)
 from engine.analysis.merge import flow_table, merge_runs
 from engine.analysis.regimes import Thresholds
 from test_merge import _fake_run
@@ -303,3 +304,22 @@ def test_the_seed_shift_fit_needs_two_seeds(tmp_path):
     fit = fit_divergence_shifted(runs, 0.5, 0.7)
     assert fit["status"] == "needs stationary disordered runs of >= 2 seeds, has 1"
     assert fit_divergence(flow_table(runs), 0.5, 0.7)["status"] == "ok"
+
+
+def test_the_arrest_band_says_where_seen_runs_stopped_short_of_their_own_phi_c():
+    """Seen runs arrest up to 0.0024 below their own phi_c and flow from 0.0036 (an ordered one
+    flowed too, and one not yet run counts for neither): a run 0.0019 below arrests, 0.0030
+    below is either, 0.0058 below flows, and above phi_c the model's arrest holds."""
+    seen = pd.DataFrame({"gap": [-0.004, 0.0010, 0.0024, 0.0036, 0.0050, 0.0030, 0.0001],
+                         "regime": ["jammed", "jammed", "jammed", "disordered", "ordered", None, "failed"]})
+    band = arrest_band(seen)
+    assert band == {"arrested_max_gap": 0.0024, "flowing_min_gap": 0.0036}
+    assert [predicted_by_band(g, band) for g in (-0.001, 0.0019, 0.0030, 0.0058)] == [
+        "arrests", "arrests", "either", "flows"]
+    # where the seen runs overlap (one flowed at 0.0020, closer than one arrested), that overlap is 'either'
+    band = arrest_band(pd.concat([seen, pd.DataFrame({"gap": [0.0020], "regime": ["disordered"]})]))
+    assert [predicted_by_band(g, band) for g in (0.0015, 0.0022, 0.0030)] == ["arrests", "either", "flows"]
+    # nothing arrested yet: only the model's own arrest above phi_c
+    band = arrest_band(seen[seen.regime != "jammed"])
+    assert [predicted_by_band(g, band) for g in (-0.001, 0.001, 0.004)] == ["arrests", "either", "flows"]
+

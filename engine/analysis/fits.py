@@ -34,7 +34,7 @@ import pandas as pd
 from scipy.optimize import least_squares
 
 from .merge import flow_table
-from .regimes import DISORDERED, ORDERED
+from .regimes import DISORDERED, JAMMED, ORDERED
 
 
 def _log_sigma(cells: pd.DataFrame) -> np.ndarray:
@@ -331,6 +331,25 @@ def shift_predictions(fit: dict, runs: pd.DataFrame) -> pd.DataFrame:
                      "log_eta_err": log_err, "regime": r.regime, "stationary": r.stationary, "t_end": r.t_end,
                      "eta": r.eta, "eta_sem": r.eta_sem, "eta_ratio": ratio, "pull": math.log(ratio) / log_err})
     return pd.DataFrame(rows)
+
+
+def arrest_band(seen: pd.DataFrame) -> dict:
+    """Where, in the gap to a seed's own phi_c (shift_predictions' `gap`), runs that were seen
+    arrest: the largest gap at which one arrested and the smallest at which one flowed (the
+    power law's phi_c is where eta would diverge; the runs stop a little before it)."""
+    ran = seen[seen.regime.isin([DISORDERED, ORDERED, JAMMED])]
+    jammed = ran.regime == JAMMED
+    return {"arrested_max_gap": float(ran.gap[jammed].max()) if jammed.any() else -math.inf,
+            "flowing_min_gap": float(ran.gap[~jammed].min()) if (~jammed).any() else math.inf}
+
+
+def predicted_by_band(gap: float, band: dict) -> str:
+    """'arrests' above the seed's own phi_c (gap <= 0, the model) or where a seen run arrested
+    as far from it and none flowed as close; 'flows' where a seen run flowed as close and none
+    arrested as far; 'either' between (where both were seen, or neither)."""
+    arrests = gap <= max(band["arrested_max_gap"], 0.0) and gap < band["flowing_min_gap"]
+    flows = gap >= band["flowing_min_gap"] and gap > band["arrested_max_gap"]
+    return "arrests" if arrests else "flows" if flows else "either"
 
 
 def fit_all(flows: pd.DataFrame, fits: dict, runs: pd.DataFrame | None = None) -> dict:

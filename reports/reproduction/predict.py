@@ -8,13 +8,14 @@ above it a run arrests, below it it flows with eta = A(F) (phi_c(F) + d_seed - p
 
 LATER_RUNS.csv may be runs not yet run: columns start, phi, study_force and seed are enough,
 and the prediction (with its error, log_eta_err) is written before there is anything to
-set beside it.
+set beside it. `predicted_by_band` is the same fit's word with the earlier runs' arrest band
+(fits.arrest_band): they arrest a little short of their own phi_c.
 """
 import sys
 
 import pandas as pd
 
-from engine.analysis.fits import fit_divergence_shifted, shift_predictions
+from engine.analysis.fits import arrest_band, fit_divergence_shifted, predicted_by_band, shift_predictions
 
 KEY = ["start", "phi", "study_force", "seed"]
 MEASURED = ["regime", "stationary", "t_end", "eta", "eta_sem"]     # what a run not yet run lacks
@@ -29,6 +30,11 @@ def main(earlier_csv: str, later_csv: str, out: str, phi_min: float, phi_max: fl
     seen = set(map(tuple, earlier[KEY].to_numpy()))
     unseen = later[[tuple(k) not in seen for k in later[KEY].to_numpy()]]
     table = shift_predictions(fit, unseen)
+    band = arrest_band(shift_predictions(fit, earlier))
+    table.insert(table.columns.get_loc("predicted") + 1, "predicted_by_band",
+                 [predicted_by_band(g, band) for g in table.gap])
+    print(f"the earlier runs arrest up to {band['arrested_max_gap']:.4f} below their own phi_c "
+          f"and flow from {band['flowing_min_gap']:.4f}")
     table.round(5).to_csv(out, index=False)
     with pd.option_context("display.width", 200):
         print(table.round(4).to_string(index=False))
