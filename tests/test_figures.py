@@ -1,6 +1,6 @@
 """Fig. 2's sections: each sphere drawn as its cut by the plane, the plates' beads where they
 are; Figs. 3 and 4: the flows the fits leave out drawn apart; Fig. 3: the fit with one
-amplitude per seed."""
+amplitude per seed; Fig. 5: each run of a cell whose seeds split between regimes."""
 import numpy as np
 import pytest
 import xarray as xr
@@ -104,3 +104,39 @@ def test_fig3_draws_the_seed_amplitude_fit_where_the_runs_are_given(tmp_path, mo
     line = [ln for ln in ax.lines if ln.get_linestyle() == "-" and ln.get_marker() in ("None", "", None)][0]
     x, y = line.get_xdata(), line.get_ydata()
     assert y[0] == pytest.approx(np.sqrt(0.8 * 1.25) * x[0] ** 0.4, rel=1e-3)
+
+
+def test_fig5_draws_each_run_of_a_cell_whose_seeds_split_in_its_own_regime(monkeypatch):
+    """0.624: two seeds order (eta ~ 1300), two stay disordered (eta ~ 12000); the cell is drawn
+    ordered, and its runs beside it, two as ordered stars and two as disordered circles; the
+    flow diagram rings it."""
+    import pandas as pd
+    import engine.analysis.figures as figures
+    from engine.analysis.figures import SINGLE_RUN_SHIFT
+    from engine.analysis.regimes import DISORDERED, ORDERED
+    runs = pd.DataFrame(dict(start="disordered", study_force=1e5, phi=[0.619, 0.619, 0.624, 0.624, 0.624, 0.624],
+                             regime=[DISORDERED, DISORDERED, DISORDERED, ORDERED, ORDERED, DISORDERED],
+                             eta=[6000.0, 5500.0, 11000.0, 1400.0, 1200.0, 14000.0], eta_sem=50.0,
+                             S_k_after=[40.0, 41, 40, 48, 49, 36], S_peak_after=[150.0, 152, 157, 1178, 1236, 146],
+                             stationary=True))
+    cells = pd.DataFrame(dict(start="disordered", study_force=1e5, phi=[0.619, 0.624], regime=[DISORDERED, ORDERED],
+                              eta_mean=[5750.0, 1300.0], eta_sem=[250.0, 100.0], S_k_after=[40.5, 43.0],
+                              S_peak_after=[151.0, 680.0], stationary=True))
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, stem: drawn.append(fig))
+    figures.fig_eta_sk_phi(cells, 1e5, "unused", runs)
+    top = drawn[0].axes[0]
+    x_run = SINGLE_RUN_SHIFT / 0.624
+    at = {}
+    for ln in top.lines:
+        x, y = np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float)
+        for xi, yi in zip(x, y):
+            if xi == pytest.approx(x_run):
+                at.setdefault(ln.get_marker(), []).append(yi)
+    assert sorted(at["*"]) == [1200.0, 1400.0] and sorted(at["o"]) == [11000.0, 14000.0]
+    assert "each run (seed), small and faint" in top.get_legend_handles_labels()[1]
+    # the flow diagram rings the cell whose seeds split, and only it
+    cells = cells.assign(n_disordered=[2, 2], n_ordered=[0, 2], n_jammed=0, study_force=1e5)
+    figures.fig_flow_diagram(cells, {"status": "no fit"}, "unused")
+    ringed = [ln for ln in drawn[1].axes[0].lines if ln.get_marker() == "s"]
+    assert len(ringed) == 1 and np.allclose(ringed[0].get_xdata(), [1 / 0.624])

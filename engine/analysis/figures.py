@@ -25,6 +25,7 @@ REGIME_STYLE = {DISORDERED: dict(marker="o", color="tab:blue", label="disordered
                 JAMMED: dict(marker="x", color="tab:red", label="jammed"),
                 "failed": dict(marker=".", color="0.6", label="could not be prepared")}
 ETA_LABEL = r"$\eta = F/\langle v_{shear}\rangle$  [$m\,d^{-1}t^{-1}$]"
+SINGLE_RUN_SHIFT = 1.002       # single runs drawn this factor right of their cell in 1/phi
 # forces are drawn as the study's: the force on its 16 x 16 plate at the run's shear stress
 F_LABEL = r"$F$ on the study's 16$\times$16 plate ($=256\,\sigma$)  [$m\,d\,t^{-2}$]"
 
@@ -357,12 +358,29 @@ def fig_collapse(cells: pd.DataFrame, divergence: dict, stem: str, runs: pd.Data
     _save(fig, stem)
 
 
-def fig_eta_sk_phi(cells: pd.DataFrame, study_force: float, stem: str) -> None:
+def _single_runs(a1, a2, runs: pd.DataFrame, study_force: float) -> None:
+    """Each run small and faint just right of its cell, in its own regime: a cell is drawn in
+    its seeds' majority regime, and this shows where the seeds split (and the seeds' spread)."""
+    sel = runs[np.isclose(runs.study_force, study_force) & np.isfinite(runs.eta)]
+    for (start, regime), g in sel.groupby(["start", "regime"]):
+        st = dict(REGIME_STYLE.get(regime, REGIME_STYLE["failed"]), label=None, alpha=0.45)
+        st["markersize"] = 0.6 * st.get("markersize", 6)
+        fill = "none" if start == "ordered" else st["color"]
+        x = SINGLE_RUN_SHIFT / g.phi
+        a1.plot(x, g.eta, ls="none", mfc=fill, **st)
+        a2.plot(x, g.S_k_after, ls="none", mfc=fill, **st)
+        a2.plot(x, g.S_peak_after, ls="none", mfc="none", **dict(st, alpha=0.3))
+    a1.plot([], [], "o", color="0.5", alpha=0.45, ms=3.6, label="each run (seed), small and faint")
+
+
+def fig_eta_sk_phi(cells: pd.DataFrame, study_force: float, stem: str, runs: pd.DataFrame | None = None) -> None:
     """Fig. 5 (left): eta and S_k against 1/phi at one F, by regime and start; transient
-    cells open and grey."""
+    cells open and grey; with `runs`, each run beside its cell."""
     f = _nearest(cells.study_force.unique(), study_force)
     sel = cells[np.isclose(cells.study_force, f)]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(5.5, 5.5), sharex=True)
+    if runs is not None:
+        _single_runs(a1, a2, runs, f)
     for (start, regime), g in sel.groupby(["start", "regime"]):
         st = dict(REGIME_STYLE.get(regime, REGIME_STYLE["failed"]))
         st["label"] = f"{st['label']} ({start} start)"
@@ -405,6 +423,12 @@ def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str, shifted: 
         dx = np.where(transient.start == "ordered", 1.003, 1.0)
         ax.plot(dx / transient.phi, transient.study_force, ls="none", marker="o", ms=12, mfc="none", mec="0.6",
                 label="transient (not settled)")
+    counts = cells.reindex(columns=["n_disordered", "n_ordered", "n_jammed"]).fillna(0).to_numpy()
+    split = cells[(counts > 0).sum(axis=1) > 1]
+    if len(split):
+        dx = np.where(split.start == "ordered", 1.003, 1.0)
+        ax.plot(dx / split.phi, split.study_force, ls="none", marker="s", ms=13, mfc="none", mec="0.3",
+                label="seeds split between regimes (drawn: the majority's)")
     by_seeds = shifted is not None and shifted.get("status") == "ok"
     fit = shifted if by_seeds else divergence
     if fit.get("status") == "ok":

@@ -113,7 +113,7 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
     figures.fig_eta_force(flows, fits, os.path.join(out, "fig3_eta_force"))
     figures.fig_collapse(flows, fits["divergence"], os.path.join(out, "fig4_collapse"), seed_flows(runs),
                          fits["divergence_shifted"])
-    figures.fig_eta_sk_phi(table, 100000, os.path.join(out, "fig5_eta_sk_phi_F100000"))
+    figures.fig_eta_sk_phi(table, 100000, os.path.join(out, "fig5_eta_sk_phi_F100000"), runs)
     figures.fig_flow_diagram(table, fits["divergence"], os.path.join(out, "fig5_flow_diagram"),
                              fits["divergence_shifted"])
     for pdf in glob.glob(os.path.join(out, "*.pdf")):     # the PNGs are the report's; PDFs stay out of git

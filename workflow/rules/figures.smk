@@ -114,6 +114,7 @@ rule fig_collapse:
 rule fig_eta_sk_phi:
     input:
         cells="results/tables/viscosity.csv",
+        runs="results/tables/runs.csv",
     output:
         **figure_outputs("fig5_eta_sk_phi", "fig5a.rst"),
     conda:

@@ -27,7 +27,7 @@ def main(figure, inputs, options, png):
         figures.fig_collapse(cells, fits["divergence"], stem, seed_flows(pd.read_csv(inputs["runs"])),
                              fits["divergence_shifted"])
     elif figure == "eta_sk_phi":
-        figures.fig_eta_sk_phi(cells, options["study_force"], stem)
+        figures.fig_eta_sk_phi(cells, options["study_force"], stem, pd.read_csv(inputs["runs"]))
     elif figure == "flow_diagram":
         figures.fig_flow_diagram(cells, fits["divergence"], stem, fits["divergence_shifted"])
     else:
