@@ -1,6 +1,7 @@
 """Fig. 2's sections: each sphere drawn as its cut by the plane, the plates' beads where they
 are; Figs. 3 and 4: the flows the fits leave out drawn apart; Fig. 3: the fit with one
-amplitude per seed; Fig. 5: each run of a cell whose seeds split between regimes."""
+amplitude per seed; Fig. 5: each run of a cell whose seeds split between regimes; the arrest
+band: each run at its gap to its own phi_c."""
 import numpy as np
 import pytest
 import xarray as xr
@@ -140,3 +141,23 @@ def test_fig5_draws_each_run_of_a_cell_whose_seeds_split_in_its_own_regime(monke
     figures.fig_flow_diagram(cells, {"status": "no fit"}, "unused")
     ringed = [ln for ln in drawn[1].axes[0].lines if ln.get_marker() == "s"]
     assert len(ringed) == 1 and np.allclose(ringed[0].get_xdata(), [1 / 0.624])
+
+
+def test_the_arrest_band_figure_shades_where_seen_runs_stopped_short(monkeypatch):
+    """Runs arrest up to 2.4e-3 below their walls' own phi_c and flow from 3.6e-3: the band is
+    shaded between, in the figure's units of 1e-3, with each run at its gap."""
+    import pandas as pd
+    import engine.analysis.figures as figures
+    from engine.analysis.fits import arrest_band
+    seen = pd.DataFrame({"gap": [-0.004, 0.0024, 0.0036, 0.0095], "study_force": 1e5, "seed": [1, 2, 3, 4],
+                         "regime": ["jammed", "jammed", "disordered", "ordered"]})
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, stem: drawn.append(fig))
+    figures.fig_arrest_band(seen, arrest_band(seen), "unused")
+    ax = drawn[0].axes[0]
+    (band,) = ax.patches
+    corners = band.get_transform().transform(band.get_path().vertices)
+    xs = ax.transData.inverted().transform(corners)[:, 0]
+    assert min(xs) == pytest.approx(2.4) and max(xs) == pytest.approx(3.6)
+    at = {ln.get_marker(): sorted(ln.get_xdata()) for ln in ax.lines if ln.get_marker() in ("x", "o", "*")}
+    assert at["x"] == pytest.approx([-4.0, 2.4]) and at["o"] == pytest.approx([3.6]) and at["*"] == pytest.approx([9.5])

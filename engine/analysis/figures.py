@@ -441,3 +441,25 @@ def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str, shifted: 
         ax.text(0.02, 0.02, "no run of this grid ordered", transform=ax.transAxes, fontsize=8, color="0.3")
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
     _save(fig, stem)
+
+
+def fig_arrest_band(table: pd.DataFrame, band: dict, stem: str) -> None:
+    """Each disordered start at its gap to its own walls' jamming point (fits.shift_predictions:
+    phi_c(F) + d_seed - phi), at its force, in the regime it reached; shaded, the band between
+    the largest gap at which one arrested and the smallest at which one flowed (fits.arrest_band)."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ran = table[table.regime.isin([DISORDERED, ORDERED, JAMMED])]
+    spread = 1.0 + 0.03 * (ran.seed - ran.seed.mean())       # each seed's row a little apart
+    for regime, g in ran.groupby("regime"):
+        st = REGIME_STYLE[regime]
+        ax.plot(1e3 * g.gap, g.study_force * spread[g.index], ls="none", **st)
+    lo, hi = sorted([band["arrested_max_gap"], band["flowing_min_gap"]])
+    if np.isfinite(lo) and np.isfinite(hi):
+        ax.axvspan(1e3 * lo, 1e3 * hi, color="0.85", zorder=0,
+                   label=f"arrest band: arrested up to {1e3 * band['arrested_max_gap']:.1f}, "
+                         f"flowed from {1e3 * band['flowing_min_gap']:.1f}")
+    ax.axvline(0.0, color="k", lw=0.8, ls="--", label=r"the walls' own $\phi_c(F)$")
+    ax.set(xscale="symlog", yscale="log", xlabel=r"$10^3\,(\phi_c(F) + d_{seed} - \phi)$", ylabel=F_LABEL,
+           title="Each run at its distance from its walls' jamming point")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
+    _save(fig, stem)

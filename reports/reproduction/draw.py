@@ -23,7 +23,7 @@ import xarray as xr
 import yaml
 
 from engine.analysis import figures
-from engine.analysis.fits import fit_all, fit_each_seed, fits_table, seed_flows
+from engine.analysis.fits import arrest_band, fit_all, fit_each_seed, fits_table, seed_flows, shift_predictions
 from engine.analysis.merge import RUN_COLUMNS_SHOWN, flow_table, merge_runs
 from engine.analysis.regimes import ORDERED, Thresholds
 from engine.analysis.stationarity import Criteria
@@ -116,6 +116,13 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
     figures.fig_eta_sk_phi(table, 100000, os.path.join(out, "fig5_eta_sk_phi_F100000"), runs)
     figures.fig_flow_diagram(table, fits["divergence"], os.path.join(out, "fig5_flow_diagram"),
                              fits["divergence_shifted"])
+    if fits["divergence_shifted"]["status"] == "ok":
+        # where each seed's runs stopped short of their own phi_c (predict.py's arrest band)
+        seen = shift_predictions(fits["divergence_shifted"], runs)
+        band = arrest_band(seen)
+        figures.fig_arrest_band(seen, band, os.path.join(out, "fig_arrest_band"))
+        print(f"arrest band: arrested up to {band['arrested_max_gap']:.4f} below the walls' own phi_c, "
+              f"flowed from {band['flowing_min_gap']:.4f}")
     for pdf in glob.glob(os.path.join(out, "*.pdf")):     # the PNGs are the report's; PDFs stay out of git
         os.remove(pdf)
     with pd.option_context("display.width", 250, "display.max_columns", 30):
