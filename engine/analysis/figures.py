@@ -403,6 +403,11 @@ def fig_eta_sk_phi(cells: pd.DataFrame, study_force: float, stem: str, runs: pd.
     _save(fig, stem)
 
 
+def _diagram_x(cells: pd.DataFrame) -> np.ndarray:
+    """A cell's x in the flow diagram: 1/phi, ordered starts drawn just beside (x 1.003)."""
+    return np.where(cells.start == "ordered", 1.003, 1.0) / cells.phi.to_numpy(float)
+
+
 def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str, shifted: dict | None = None) -> None:
     """Fig. 5 (right): regimes in the (1/phi, F) plane with the fitted 1/phi_c(F): the fit with
     seed shifts (`shifted`, the seeds' mean) where it could be made, else the cells' fit."""
@@ -415,19 +420,16 @@ def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str, shifted: 
         if start == "ordered" and regime == JAMMED:
             st["marker"] = "+"                          # an open 'x' would look like a full one
             st["markersize"] = 9
-        dx = 1.003 if start == "ordered" else 1.0       # ordered starts drawn just beside
-        ax.plot(dx / g.phi, g.study_force, ls="none", mfc=fill, label=label if label not in seen else None, **st)
+        ax.plot(_diagram_x(g), g.study_force, ls="none", mfc=fill, label=label if label not in seen else None, **st)
         seen.add(label)
     transient = cells[~cells.stationary.astype(bool) & cells.regime.isin([DISORDERED, ORDERED])]
     if len(transient):
-        dx = np.where(transient.start == "ordered", 1.003, 1.0)
-        ax.plot(dx / transient.phi, transient.study_force, ls="none", marker="o", ms=12, mfc="none", mec="0.6",
+        ax.plot(_diagram_x(transient), transient.study_force, ls="none", marker="o", ms=12, mfc="none", mec="0.6",
                 label="transient (not settled)")
     counts = cells.reindex(columns=["n_disordered", "n_ordered", "n_jammed"]).fillna(0).to_numpy()
     split = cells[(counts > 0).sum(axis=1) > 1]
     if len(split):
-        dx = np.where(split.start == "ordered", 1.003, 1.0)
-        ax.plot(dx / split.phi, split.study_force, ls="none", marker="s", ms=13, mfc="none", mec="0.3",
+        ax.plot(_diagram_x(split), split.study_force, ls="none", marker="s", ms=13, mfc="none", mec="0.3",
                 label="seeds split between regimes (drawn: the majority's)")
     by_seeds = shifted is not None and shifted.get("status") == "ok"
     fit = shifted if by_seeds else divergence
