@@ -224,6 +224,7 @@ def main(argv=None) -> int:
     if args.command == "from-checkpoint":
         return run_file_from_checkpoint(args.checkpoint, args.out)
     if args.command == "run":
+        from .output import CheckpointScheduleError
         from .simulation import Interrupted, run
         try:
             p = params_from_args(args).validate()
@@ -239,6 +240,9 @@ def main(argv=None) -> int:
         except Interrupted as e:
             print(f"stopped: {e}", file=sys.stderr)
             return 128 + e.signum                 # the shell's code for a process ended by that signal
+        except CheckpointScheduleError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
         except PackingError as e:
             print(f"error: {e}", file=sys.stderr)
             if args.record_failure:

@@ -144,6 +144,12 @@ class CheckpointWarning(UserWarning):
     """A checkpoint could not be used and was set aside under another name."""
 
 
+class CheckpointScheduleError(ValueError):
+    """A checkpoint holds this run, but took snapshots other than the schedule asks for up to
+    its time: neither extended (its file would not be the one a single run gives) nor set
+    aside (its hours of work would be run again), it stops the run before any work."""
+
+
 def previous_checkpoint(path: str) -> str:
     return path + ".prev"
 
@@ -233,19 +239,31 @@ def _params_differ(saved: dict, p: Params) -> list[str]:
             if saved.get(k) != now.get(k)]
 
 
-def _why_not_resumable(saved: dict, p: Params, state: State, rec) -> str | None:
+def _why_not_resumable(saved: dict, p: Params) -> str | None:
     """None if the checkpoint belongs to run `p`; else what differs."""
     differ = _params_differ(saved, p)
-    if differ:
-        return "belongs to a run with other parameters (" + "; ".join(differ) + ")"
+    return "belongs to a run with other parameters (" + "; ".join(differ) + ")" if differ else None
+
+
+def _check_snapshot_schedule(path: str, p: Params, state: State, rec) -> None:
+    """Raise CheckpointScheduleError if the checkpoint of run `p` at `path` took other
+    snapshots than p's schedule up to its time, naming the snapshot_times that take it on."""
     if state.step > p.n_steps:      # run `p` taken further: read as it stands, its snapshots included
-        return None
+        return
     t_now = state.step * p.dt
-    due = [t for t in p.snapshot_schedule() if t <= t_now + 0.5 * p.dt]   # as simulation._snapshots
-    if due != [float(t) for t in rec.snapshot_time]:
-        return (f"took snapshots at t = {list(map(float, rec.snapshot_time))}, where this run takes them at "
-                f"{due} up to t = {t_now:g}")
-    return None
+    schedule = p.snapshot_schedule()
+    due = [t for t in schedule if t <= t_now + 0.5 * p.dt]   # as simulation._snapshots
+    taken = [float(t) for t in rec.snapshot_time]
+    if due != taken:
+        ahead = [t for t in schedule if t > t_now + 0.5 * p.dt]
+        raise CheckpointScheduleError(
+            f"checkpoint {path} holds this run at t = {t_now:g} with snapshots at t = {_times(taken)}, where "
+            f"snapshot_times asks for {_times(due)} up to then: give snapshot_times = {_times(taken + ahead)} "
+            f"to take it on, or move the checkpoint aside to run afresh")
+
+
+def _times(ts) -> str:
+    return "[" + ", ".join(f"{t:g}" for t in ts) + "]"
 
 
 def load_checkpoint(path: str, p: Params):
@@ -253,7 +271,8 @@ def load_checkpoint(path: str, p: Params):
     `p`, from `path` or from the previous checkpoint beside it; or None. The state may be
     beyond p.t_max (the run was taken further): the caller decides. A checkpoint that cannot
     be read, or that belongs to another run, is set aside with a CheckpointWarning (the run
-    then starts afresh): it never stops the run."""
+    then starts afresh). One of this run whose snapshots differ from the schedule stops it
+    (CheckpointScheduleError): setting it aside would run its whole length again."""
     for candidate in (path, previous_checkpoint(path)):
         if not os.path.exists(candidate):
             continue
@@ -263,10 +282,11 @@ def load_checkpoint(path: str, p: Params):
             _set_aside(candidate, f"cannot be read ({type(e).__name__}: {e})")
             continue
         saved, _, state, rec, _ = loaded
-        why = _why_not_resumable(saved, p, state, rec)
+        why = _why_not_resumable(saved, p)
         if why:
             _set_aside(candidate, why)
             continue
+        _check_snapshot_schedule(candidate, p, state, rec)
         return loaded
     return None
 

@@ -1,6 +1,7 @@
 """Checkpoints cannot trap a run: a damaged one, or one of other parameters, is set aside with
 a warning, and the run resumes from the previous checkpoint or starts afresh, ending with the
-data of an uninterrupted run."""
+data of an uninterrupted run. Nor can they be lost: one of this run that took other snapshots
+stops it with the snapshot times that take it on."""
 import shutil
 import warnings
 
@@ -8,8 +9,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from engine.cli import main
-from engine.output import CheckpointWarning, previous_checkpoint
+from engine.cli import main, params_from_args, parse_args
+from engine.output import CheckpointScheduleError, CheckpointWarning, previous_checkpoint
+from engine.simulation import run
 
 BOX = ["--lx", "4", "--ly", "4", "--lz", "4", "--phi", "0.5", "--sample-every", "0.01", "--profile-every", "0.05",
        "--checkpoint-every", "0.1", "--quiet"]
@@ -80,6 +82,27 @@ def test_a_checkpoint_of_other_parameters_is_set_aside_naming_them(tmp_path, ref
     with pytest.warns(CheckpointWarning, match=r"other parameters \(force = 1000.0 there, 2000.0 here\)"):
         res = _run(out, 0.3)
     _assert_same_data(res, reference)
+
+
+def test_a_checkpoint_of_this_run_with_other_snapshots_stops_it_naming_the_times_that_take_it_on(tmp_path, reference):
+    """A campaign stage that leaves out a snapshot a run already took: its checkpoint is
+    neither extended nor set aside (that would run it again from t = 0), and nothing is written."""
+    out = tmp_path / "run.nc"
+    ckpt = tmp_path / "run.nc.checkpoint.npz"
+    assert main(["run", "--out", str(out), *BOX, "--force", "2e3", "--t-max", "0.2", "--snapshot-times", "0", "0.1"]) == 0
+    out.unlink()
+    before = ckpt.read_bytes()
+    with pytest.raises(CheckpointScheduleError, match=r"snapshots at t = \[0, 0.1\], where snapshot_times asks for "
+                                                      r"\[0\] up to then: give snapshot_times = \[0, 0.1, 0.3\]"):
+        run(params_from_args(parse_args(["run", "--out", str(out), *BOX, "--force", "2e3", "--t-max", "0.3",
+                                         "--snapshot-times", "0", "0.3"])), str(out))
+    assert ckpt.read_bytes() == before and not out.exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["run.nc.checkpoint.npz"]      # nothing set aside
+    # the times it names take it on, as one run with them would have gone
+    assert main(["run", "--out", str(out), *BOX, "--force", "2e3", "--t-max", "0.3", "--snapshot-times", "0", "0.1", "0.3"]) == 0
+    one = tmp_path / "one.nc"
+    assert main(["run", "--out", str(one), *BOX, "--force", "2e3", "--t-max", "0.3", "--snapshot-times", "0", "0.1", "0.3"]) == 0
+    _assert_same_data(xr.load_dataset(out), xr.load_dataset(one))
 
 
 def test_a_kill_between_checkpoint_files_resumes_from_the_previous(tmp_path, reference):
