@@ -38,4 +38,5 @@ rule all:
         "results/tables/viscosity.csv",
         "results/fits/fits.json",
         "results/fits/fits.csv",
+        "results/tables/ordering.csv",
         FIGURES,

@@ -50,8 +50,8 @@ def test_dry_run_plans_every_cell(workdir, configfile):
     assert r.returncode == 0, r.stderr
     counts = _planned(r.stdout)
     assert counts["simulate"] == expected
-    # merge, fit, 8 figures and `all`
-    assert counts["merge"] == counts["fit"] == 1 and counts["total"] == expected + 11
+    # merge, fit, ordering, 8 figures and `all`
+    assert counts["merge"] == counts["fit"] == counts["ordering"] == 1 and counts["total"] == expected + 12
 
 
 def test_extra_seeds_add_their_cells_once(workdir):
@@ -139,6 +139,11 @@ def test_end_to_end_tiny_config(workdir):
     assert flows.n_ok.sum() == n_flowing and set(flows.regime) <= {"disordered", "ordered"}
     fits = json.loads((res / "fits" / "fits.json").read_text())
     assert {"bagnold", "divergence", "ordered", "divergence_shifted"} <= set(fits)
+    ordering = pd.read_csv(res / "tables" / "ordering.csv")    # each cell's disordered starts, watched for ordering
+    runs = pd.read_csv(res / "tables" / "runs.csv")
+    assert ordering.n_runs.sum() == ((runs.start == "disordered") & (runs.regime != "failed")).sum()
+    assert (ordering.rate_low <= ordering.rate).all() and (ordering.rate < ordering.rate_high).all()
+    assert {"ordered_by_8000", "ordered_by_8000_high"} <= set(ordering.columns)
     for name in ["fig1_vshear", "fig1_order", "fig1_profiles", "fig2_sections", "fig3_eta_force", "fig4_collapse",
                  "fig5_eta_sk_phi", "fig5_flow_diagram"]:
         for ext in ["png", "pdf"]:

@@ -25,6 +25,7 @@ import yaml
 from engine.analysis import figures
 from engine.analysis.fits import arrest_band, fit_all, fit_each_seed, fits_table, seed_flows, shift_predictions
 from engine.analysis.merge import RUN_COLUMNS_SHOWN, flow_table, merge_runs
+from engine.analysis.ordering import ordering_rates
 from engine.analysis.regimes import ORDERED, Thresholds
 from engine.analysis.stationarity import Criteria
 from engine.simulation import write_run_from_checkpoint
@@ -108,6 +109,8 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
                              os.path.join(out, f"fig2_sections_phi{r.phi:.3f}_F{r.study_force:g}_seed{r.seed}"))
     fits = fit_all(flows, cfg["fits"], runs)
     fits_table(fits).to_csv(os.path.join(out, "fits.csv"), index=False)
+    ordering_rates(runs, cfg["regimes"].get("ordering_horizon", 8000)).round(6).to_csv(
+        os.path.join(out, "ordering.csv"), index=False)
     # each seed's walls alone: how far a pair of plates moves b, phi_c and the exponents
     fit_each_seed(runs, cfg["fits"]).to_csv(os.path.join(out, "fits_per_seed.csv"), index=False)
     figures.fig_eta_force(flows, fits, os.path.join(out, "fig3_eta_force"))

@@ -4,6 +4,7 @@
 localrules:
     merge,
     fit,
+    ordering,
 
 
 rule merge:
@@ -42,3 +43,18 @@ rule fit:
         fits=config["fits"],
     script:
         "../scripts/fit.py"
+
+
+rule ordering:
+    input:
+        runs="results/tables/runs.csv",
+    output:
+        report("results/tables/ordering.csv", caption="../report/ordering.rst", category="Tables"),
+    conda:
+        "../envs/sweep.yaml"
+    log:
+        "results/logs/ordering.log",
+    params:
+        horizon=config["regimes"].get("ordering_horizon", 8000),
+    script:
+        "../scripts/ordering.py"

@@ -125,6 +125,7 @@ properties:
       order_psi6: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.7, description: "above this (running mean) psi6 a run is ordered"}
       final_window: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "stationary window: this final fraction of the run"}
       smooth: {type: integer, minimum: 1, default: 5, description: "samples in psi6's running mean"}
+      ordering_horizon: {type: number, exclusiveMinimum: 0, default: 8000, description: "the ordering table quotes the fraction of a cell's disordered starts that its ordering rate says would order by this time (the study's runs: t = 8000) [t]"}
   stationarity:
     description: >
       when a flowing run's stationary part (pymbar's detect_equilibration on v_shear after the

@@ -1,0 +1,54 @@
+"""How long a disordered start flows before it orders, cell by cell, as a rate.
+
+A disordered start is watched from t = 0 until it orders (its t_transition), arrests (its
+t_transition: a jammed run can no longer order) or ends (t_end, still disordered). If it
+orders at a constant rate k in a cell, as a memoryless nucleation would, n orderings in a
+total watched time T give k = n / T at the likelihood's maximum, whatever the runs' lengths,
+and the exact (Garwood) interval of a Poisson count bounds it. Then 1 - exp(-k t) of the
+cell's runs order by t: what runs as long as the study's (t = 8000) would show. The constant
+rate is an assumption, not a finding: a few events cannot tell it from an induction time.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from scipy.stats import chi2
+
+from .regimes import DISORDERED, JAMMED, ORDERED
+
+LEVEL = 0.95        # the rate's interval: central, two-sided
+
+
+def poisson_rate_interval(n: int, watched: float, level: float = LEVEL) -> tuple[float, float]:
+    """Exact (Garwood) central interval of the rate of n events in `watched` time."""
+    alpha = 1.0 - level
+    low = 0.5 * chi2.ppf(alpha / 2, 2 * n) / watched if n > 0 else 0.0
+    high = 0.5 * chi2.ppf(1 - alpha / 2, 2 * (n + 1)) / watched
+    return float(low), float(high)
+
+
+def watched_until(runs: pd.DataFrame) -> np.ndarray:
+    """Each run's time flowing disordered: to its ordering or arrest, else to its end."""
+    ended = runs.regime.isin([ORDERED, JAMMED]).to_numpy()
+    return np.where(ended, runs.t_transition.to_numpy(float), runs.t_end.to_numpy(float))
+
+
+def ordering_rates(runs: pd.DataFrame, t_horizon: float) -> pd.DataFrame:
+    """Per (phi, study_force) cell of disordered starts (runs.csv's columns): runs, orderings,
+    arrests, time watched, the ordering rate with its interval, and the fraction ordered by
+    `t_horizon` that the rate and its interval give."""
+    starts = runs[(runs.start == DISORDERED) & runs.regime.isin([DISORDERED, ORDERED, JAMMED])].copy()
+    starts["watched"] = watched_until(starts)
+    rows = []
+    for (phi, force), cell in starts.groupby(["phi", "study_force"], sort=True):
+        n = int((cell.regime == ORDERED).sum())
+        watched = float(cell.watched.sum())
+        low, high = poisson_rate_interval(n, watched)
+        rate = n / watched
+        rows.append(dict(phi=phi, study_force=force, n_runs=len(cell), n_ordered=n,
+                         n_arrested=int((cell.regime == JAMMED).sum()), watched=watched,
+                         longest=float(cell.watched.max()), rate=rate, rate_low=low, rate_high=high,
+                         **{f"ordered_by_{t_horizon:g}": 1 - np.exp(-rate * t_horizon),
+                            f"ordered_by_{t_horizon:g}_low": 1 - np.exp(-low * t_horizon),
+                            f"ordered_by_{t_horizon:g}_high": 1 - np.exp(-high * t_horizon)}))
+    return pd.DataFrame(rows)
