@@ -46,6 +46,29 @@ def make_plates(p: Params, rng: np.random.Generator) -> Plates:
     return Plates(bottom=plate(p.plate_height), top_base=plate(p.lz - p.plate_height))
 
 
+def reachable_surface(beads: np.ndarray, lx: float, ly: float, backstop: float, from_above: bool,
+                      step: float = 0.05) -> np.ndarray:
+    """Height a grain's centre (diameter 1) can reach on a plate of beads (diameter 1), on a
+    grid of `step` (x along the first axis): from above on the bottom plate, the highest of
+    z_bead + sqrt(1 - r^2) over the beads within r < 1 across the periodic plate, and never
+    below the backstop's reach `backstop` (h); from below on the top plate, mirrored."""
+    sign = 1.0 if from_above else -1.0
+    nx, ny = int(round(lx / step)), int(round(ly / step))
+    reach = int(math.ceil(1.0 / step))
+    off = np.arange(-reach, reach + 1)
+    ix = np.rint(beads[:, 0] / step).astype(int)[:, None, None] + off[None, :, None]
+    iy = np.rint(beads[:, 1] / step).astype(int)[:, None, None] + off[None, None, :]
+    dx = ix * step - beads[:, 0, None, None]
+    dy = iy * step - beads[:, 1, None, None]
+    r2 = dx * dx + dy * dy
+    near = r2 < 1.0
+    height = sign * beads[:, 2, None, None] + np.sqrt(np.where(near, 1.0 - r2, 0.0))
+    surface = np.full(nx * ny, sign * backstop)
+    cells = (ix % nx) * ny + iy % ny
+    np.maximum.at(surface, cells[near], height[near])
+    return sign * surface.reshape(nx, ny)
+
+
 def no_plates() -> Plates:
     return Plates(bottom=np.empty((0, 3)), top_base=np.empty((0, 3)))
 

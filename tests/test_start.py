@@ -4,7 +4,7 @@ import pytest
 
 from engine.observables import contact_stats, mean_psi6
 from engine.params import ParameterError, Params
-from engine.geometry import layered_positions
+from engine.geometry import layered_positions, reachable_surface
 from engine.start import PackingError, initial_state
 
 SMALL = dict(lx=6.0, ly=6.0, lz=6.0)
@@ -127,3 +127,15 @@ def test_a_start_that_cages_a_grain_under_the_beads_goes_again_without_them():
                   & (state.position[:, 2] < p.wall_hi - 0.5 + p.overlap_tol))
     # a start whose first stage passes goes the old way
     assert not initial_state(Params(phi=0.6, **SMALL).validate())[2].relaxed_without_beads_first
+
+
+def test_a_grains_reach_on_a_plate_is_the_highest_contact_over_the_beads_across_the_period():
+    beads = np.array([[2.0, 3.0, 0.1], [0.0, 0.0, 0.0], [2.5, 3.0, -0.2]])
+    s = reachable_surface(beads, 4.0, 4.0, backstop=-0.3, from_above=True, step=0.1)
+    assert s.shape == (40, 40)
+    assert s[20, 30] == pytest.approx(1.1)                                   # on top of a bead
+    assert s[26, 30] == pytest.approx(max(0.1 + 0.8, -0.2 + np.sqrt(1 - 0.01)))   # the higher of two beads
+    assert s[38, 0] == pytest.approx(np.sqrt(1 - 0.04))                       # across the periodic edge
+    assert s[10, 10] == pytest.approx(-0.3)                                   # no bead near: the backstop
+    top = reachable_surface(np.array([[2.0, 3.0, 7.9]]), 4.0, 4.0, backstop=8.3, from_above=False, step=0.1)
+    assert top[20, 30] == pytest.approx(6.9) and top[10, 10] == pytest.approx(8.3)
