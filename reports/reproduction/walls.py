@@ -18,6 +18,7 @@ import sys
 import numpy as np
 import pandas as pd
 import yaml
+from scipy.stats import pearsonr
 
 from engine.geometry import make_plates, reachable_surface
 from engine.params import Params
@@ -42,9 +43,10 @@ def main(config: str, fits_csv: str, out: str) -> None:
     table["d_from_gap"] = phi_c * (e - e.mean())
     table.round(5).to_csv(out, index=False)
     print(table.round(5).to_string(index=False))
-    r = np.corrcoef(table.d_seed, table.d_from_gap)[0, 1]
+    r = pearsonr(table.d_from_gap, table.d_seed)
     slope = np.polyfit(table.d_from_gap, table.d_seed, 1)[0]
-    print(f"d_seed against d_from_gap: correlation {r:.2f}, slope {slope:.2f} (1 if the gap were all)")
+    print(f"d_seed against d_from_gap: correlation {r.statistic:.2f} (p = {r.pvalue:.4f} over {len(table)} seeds), "
+          f"slope {slope:.2f} (1 if the room were all)")
 
 
 if __name__ == "__main__":
