@@ -26,7 +26,9 @@
 # the study's eta drops as it orders (the sixteenth session); 0.627 there (seeds 1-7) and
 # seeds 5-7 of 0.624 ask whether more of the walls order as phi grows (the seventeenth session).
 # 0.621 for seeds 2 and 3, the two pairs of walls that order at 0.624, asks whether the same
-# walls order a little further from phi_c (the eighteenth session).
+# walls order a little further from phi_c (the eighteenth session). Seeds 8, 9 and 16 at 0.619
+# are walls never run before, their shifts of phi_c predicted from the room their plates leave
+# (reports/reproduction/walls.py) and their eta with them before they ran.
 grid:
   phi: [0.593, 0.608, 0.614]
   study_force: [4000, 10000, 40000, 100000]
@@ -41,6 +43,7 @@ grid:
     - {phi: [0.619, 0.624, 0.627], study_force: [100000], seeds: [1, 2, 3]}
     - {phi: [0.624, 0.627], study_force: [100000], seeds: [4, 5, 6, 7]}
     - {phi: [0.621], study_force: [100000], seeds: [2, 3]}
+    - {phi: [0.619], study_force: [100000], seeds: [8, 9, 16]}
 engine:
   reading: mid-h0.35
   lx: 16

@@ -273,6 +273,28 @@ def test_a_seed_shift_fit_predicts_the_runs_it_did_not_see(tmp_path):
     assert math.isnan(table.loc[2, "pull"]) and math.isfinite(table.loc[3, "pull"])
 
 
+def test_a_seed_never_fitted_is_predicted_from_a_shift_given_for_its_walls(tmp_path):
+    """Seed 3 left out of the fit altogether: given its shift from the fitted seeds' mean
+    (+0.0045: seeds 1 and 2 shift by -0.003 and 0), known to 0.001, its runs are predicted as
+    those of a fitted seed with that shift would be, and the shift's error widens the
+    prediction's by b d_err / gap in quadrature; seeds given no shift are not predicted."""
+    shifts = {1: -0.003, 2: 0.0, 3: 0.003}
+    grid = {(seed, phi, f): shifts[seed] for seed in (1, 2) for phi in (0.57, 0.58, 0.59, 0.60) for f in (1e4, 4e4)}
+    grid[(3, 0.59, 1e4)] = shifts[3]
+    runs, phi_c = _shifted_grid(tmp_path, grid)
+    third = runs.seed == 3
+    fit = fit_divergence_shifted(runs[~third], 0.5, 0.7)
+    assert 3 not in [s["seed"] for s in fit["shifts"]]
+    assert shift_predictions(fit, runs[third]).empty
+    exact = shift_predictions(fit, runs[third], {3: (0.0045, 0.0)}).iloc[0]
+    assert exact.own_phi_c == pytest.approx(phi_c[1e4] + 0.003, abs=3e-4)
+    assert exact.eta_predicted == pytest.approx(30.0 * (0.613 - 0.59) ** -0.8, rel=0.02)
+    assert exact.eta_ratio == pytest.approx(1.0, abs=0.02)
+    unsure = shift_predictions(fit, runs[third], {3: (0.0045, 0.001)}).iloc[0]
+    assert unsure.eta_predicted == exact.eta_predicted
+    assert unsure.log_eta_err ** 2 == pytest.approx(exact.log_eta_err ** 2 + (fit["b"] * 0.001 / exact.gap) ** 2)
+
+
 def test_a_seed_shift_prediction_error_covers_the_runs_scatter(tmp_path):
     """Each run's eta scattered by 5 % (and said to be): over 100 such grids, the predictions
     for seed 3's runs at 0.58 and 0.60 (F = 4e4), which the fit did not see, scatter as the

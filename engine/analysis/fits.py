@@ -287,24 +287,26 @@ def fit_divergence_shifted(runs: pd.DataFrame, phi_min: float, phi_max: float) -
             "q": q.tolist(), "covariance": cov.tolist()}
 
 
-def _log_eta_and_gradient(q, nf: int, k: int, j: int, phi: float) -> tuple[float, np.ndarray]:
+def _log_eta_and_gradient(q, nf: int, k: int, j: int | None, phi: float,
+                          shift: float = 0.0) -> tuple[float, np.ndarray]:
     """log eta = log A_k - b log(phi_c_k + d_j - phi) of _joint's seed-shift model, at force
     index k and seed index j, and its gradient in q (the first seed's shift is minus the sum of
-    the others'); log eta = inf where the gap is not positive."""
+    the others'); log eta = inf where the gap is not positive. j = None: a seed the fit has no
+    shift for, whose shift `shift` is given (not one of q's)."""
     q = np.asarray(q, float)
-    gap = q[1 + nf + k] + _seed_shifts(q[1 + 2 * nf:])[j] - phi
+    gap = q[1 + nf + k] + (_seed_shifts(q[1 + 2 * nf:])[j] if j is not None else shift) - phi
     if gap <= 0:
         return math.inf, np.full(len(q), math.nan)
     grad = np.zeros(len(q))
     grad[0], grad[1 + k], grad[1 + nf + k] = -math.log(gap), 1.0, -q[0] / gap
     if j:
         grad[1 + 2 * nf + j - 1] = -q[0] / gap
-    else:
+    elif j == 0:
         grad[1 + 2 * nf:] = q[0] / gap
     return float(q[1 + k] - q[0] * math.log(gap)), grad
 
 
-def shift_predictions(fit: dict, runs: pd.DataFrame) -> pd.DataFrame:
+def shift_predictions(fit: dict, runs: pd.DataFrame, new_shifts: dict | None = None) -> pd.DataFrame:
     """What a seed-shift fit (fit_divergence_shifted) says of each disordered-start run at one
     of its forces, of a seed it has a shift for: each seed's walls have their own jamming point
     phi_c(F) + d_seed, a run above it arrests, and one below it flows with eta = A(F) (phi_c(F)
@@ -312,20 +314,27 @@ def shift_predictions(fit: dict, runs: pd.DataFrame) -> pd.DataFrame:
     runs the fit did not see, a test of the fit. The prediction's relative error (log_eta_err)
     is the fit's (its covariance: b, A(F), phi_c(F) and the shift) and one run's scatter about
     the fit (log_residual_sd) in quadrature; pull = log(eta_ratio) / log_eta_err. A run that
-    has not been run (regime missing), or that ordered, gets the prediction alone."""
+    has not been run (regime missing), or that ordered, gets the prediction alone.
+    `new_shifts` {seed: (d, d_err)} gives seeds the fit has not seen a shift measured some
+    other way (their walls, reports/reproduction/walls.py); d_err joins the error."""
+    new_shifts = {int(s): v for s, v in (new_shifts or {}).items()}
     seeds = [s["seed"] for s in fit["shifts"]]
     forces = [c["study_force"] for c in fit["phi_c"]]
     q, cov, nf = fit["q"], np.asarray(fit["covariance"], float), len(forces)
-    runs = runs[(runs.start == "disordered") & runs.study_force.isin(forces) & runs.seed.isin(seeds)]
+    runs = runs[(runs.start == "disordered") & runs.study_force.isin(forces)
+                & runs.seed.isin(seeds + [s for s in new_shifts if s not in seeds])]
     rows = []
     for r in runs.sort_values(["study_force", "phi", "seed"]).itertuples():
-        k, j = forces.index(r.study_force), seeds.index(r.seed)
-        log_eta, grad = _log_eta_and_gradient(q, nf, k, j, r.phi)
+        k = forces.index(r.study_force)
+        j = seeds.index(r.seed) if r.seed in seeds else None
+        shift, shift_err = (fit["shifts"][j]["shift"], 0.0) if j is not None else new_shifts[int(r.seed)]
+        log_eta, grad = _log_eta_and_gradient(q, nf, k, j, r.phi, shift)
         flows = math.isfinite(log_eta)
-        log_err = math.sqrt(grad @ cov @ grad + fit["log_residual_sd"] ** 2) if flows else math.nan
+        gap_err = fit["b"] * shift_err / (fit["phi_c"][k]["phi_c"] + shift - r.phi) if flows else math.nan
+        log_err = math.sqrt(grad @ cov @ grad + fit["log_residual_sd"] ** 2 + gap_err ** 2) if flows else math.nan
         # the model is disordered flow's: an ordered run's eta is not a test of it
         ratio = r.eta / math.exp(log_eta) if flows and r.regime == DISORDERED and math.isfinite(r.eta) else math.nan
-        own = fit["phi_c"][k]["phi_c"] + fit["shifts"][j]["shift"]
+        own = fit["phi_c"][k]["phi_c"] + shift
         rows.append({"phi": r.phi, "study_force": r.study_force, "seed": r.seed, "own_phi_c": own, "gap": own - r.phi,
                      "predicted": "flows" if flows else "arrests", "eta_predicted": math.exp(log_eta),
                      "log_eta_err": log_err, "regime": r.regime, "stationary": r.stationary, "t_end": r.t_end,
