@@ -26,7 +26,9 @@
 # the study's eta drops as it orders (the sixteenth session); 0.627 there (seeds 1-7) and
 # seeds 5-7 of 0.624 ask whether more of the walls order as phi grows (the seventeenth session).
 # 0.621 for seeds 2 and 3, the two pairs of walls that order at 0.624, asks whether the same
-# walls order a little further from phi_c (the eighteenth session). Seeds 8, 9 and 16 at 0.619
+# walls order a little further from phi_c (the eighteenth session); seeds 1 and 4-6 there, whose
+# walls leave 0.621 as far from their own phi_c as seed 2's (0.0067-0.0083), whether the gap
+# picks the walls that order (the nineteenth). Seeds 8, 9 and 16 at 0.619
 # are walls never run before, their shifts of phi_c predicted from the room their plates leave
 # (reports/reproduction/walls.py) and their eta with them before they ran.
 grid:
@@ -42,7 +44,7 @@ grid:
     - {phi: [0.593], study_force: [1000], seeds: [1, 2]}
     - {phi: [0.619, 0.624, 0.627], study_force: [100000], seeds: [1, 2, 3]}
     - {phi: [0.624, 0.627], study_force: [100000], seeds: [4, 5, 6, 7]}
-    - {phi: [0.621], study_force: [100000], seeds: [2, 3]}
+    - {phi: [0.621], study_force: [100000], seeds: [1, 2, 3, 4, 5, 6]}
     - {phi: [0.619], study_force: [100000], seeds: [8, 9, 16]}
 engine:
   reading: mid-h0.35
