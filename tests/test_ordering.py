@@ -4,7 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from engine.analysis.ordering import ordering_rates, poisson_rate_interval, watched_until
+from engine.analysis.ordering import (count_distribution, ordered_within, ordering_rates, poisson_rate_interval,
+                                     watched_until)
 
 
 def test_the_poisson_interval_is_garwoods():
@@ -50,3 +51,62 @@ def test_the_rate_of_exponential_waiting_times_cut_off_at_unequal_ends_is_given_
     (cell,) = ordering_rates(_runs(["disordered"], [np.nan], [600.0]), 100).itertuples()
     assert cell.rate == 0 and cell.rate_high == pytest.approx(3.6889 / 600, rel=1e-4)
     assert cell.ordered_by_100 == 0 and cell.ordered_by_100_high == pytest.approx(1 - np.exp(-3.6889 / 6), rel=1e-4)
+
+
+def test_the_count_of_unequal_chances_is_the_poisson_binomial_law():
+    from itertools import product
+    from scipy.stats import binom
+    np.testing.assert_allclose(count_distribution([0.3] * 6), binom.pmf(np.arange(7), 6, 0.3), rtol=1e-12)
+    p = np.array([0.1, 0.356, 0.2, 0.9, 0.05])
+    brute = np.zeros(len(p) + 1)
+    for outcome in product([0, 1], repeat=len(p)):      # every outcome's chance, by its count
+        o = np.array(outcome)
+        brute[o.sum()] += np.prod(np.where(o == 1, p, 1 - p))
+    np.testing.assert_allclose(count_distribution(p), brute, rtol=1e-12)
+    assert ordered_within(1e-3, np.log(2) / 1e-3) == pytest.approx(0.5)
+    assert ordered_within(0.0, 700.0) == 0.0
+
+
+def _predict_ordering_tool():
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).parents[1] / "reports" / "reproduction" / "predict_ordering.py"
+    spec = importlib.util.spec_from_file_location("predict_ordering", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_ordering_predicted_from_one_rate_is_checked_over_the_time_each_run_was_watched(tmp_path, capsys):
+    """reports/reproduction/predict_ordering.py: the band's rate pooled over its cells (one
+    ordering in 1000 t), each run still disordered given its chance to order before T_TO; then
+    the runs taken on: an ordering counts only inside the time watched, an arrest ends the
+    watch, a run stopped short counts for the part it reached."""
+    tool = _predict_ordering_tool()
+    earlier = pd.concat([_runs(["ordered", "disordered"], [100.0, np.nan], [300.0, 300.0], phi=0.619),
+                         _runs(["disordered", "disordered"], [np.nan, np.nan], [300.0, 300.0], phi=0.621),
+                         _runs(["disordered"], [np.nan], [300.0], phi=0.64),            # outside the band
+                         _runs(["disordered"], [np.nan], [300.0], force=4e4)])          # another force
+    earlier.to_csv(tmp_path / "earlier.csv", index=False)
+    predicted = tool.predict(str(tmp_path / "earlier.csv"), 1e5, 0.619, 0.624, 1000.0, str(tmp_path / "p.csv"))
+    rate = 1 / (100.0 + 3 * 300.0)
+    assert predicted[["phi", "seed"]].values.tolist() == [[0.619, 2], [0.621, 1], [0.621, 2]]
+    np.testing.assert_allclose(predicted.p_order, 1 - np.exp(-rate * 700.0))
+    assert (predicted.rate_low < rate).all() and (predicted.rate_high > rate).all()
+
+    later = earlier.copy()
+    taken_on = {(0.619, 2): ("ordered", 500.0, 1000.0),     # orders in the time watched
+                (0.621, 1): ("jammed", 400.0, 420.0),       # arrests at 400: watched to there
+                (0.621, 2): ("disordered", np.nan, 650.0)}  # stopped short at 650
+    for (phi, seed), (regime, t_tr, t_end) in taken_on.items():
+        row = (later.phi == phi) & (later.seed == seed) & (later.study_force == 1e5)
+        later.loc[row, ["regime", "t_transition", "t_end"]] = regime, t_tr, t_end
+    later.to_csv(tmp_path / "later.csv", index=False)
+    capsys.readouterr()
+    checked = tool.check(str(tmp_path / "p.csv"), str(tmp_path / "later.csv"))
+    assert checked.watched_to.tolist() == [1000.0, 400.0, 650.0]
+    assert checked.ordered.tolist() == [True, False, False]
+    p = 1 - np.exp(-rate * np.array([700.0, 100.0, 350.0]))
+    np.testing.assert_allclose(checked.p_watched, p)
+    pmf = count_distribution(p)
+    assert f"P(N >= 1) = {pmf[1:].sum():.3g}" in capsys.readouterr().out

@@ -27,6 +27,20 @@ def poisson_rate_interval(n: int, watched: float, level: float = LEVEL) -> tuple
     return float(low), float(high)
 
 
+def ordered_within(rate: float, duration) -> np.ndarray:
+    """The chance that a run still disordered orders within `duration` more, at a constant rate."""
+    return 1.0 - np.exp(-rate * np.asarray(duration, float))
+
+
+def count_distribution(p) -> np.ndarray:
+    """P(N = n), n = 0..len(p), of the number N of independent events with chances p
+    (the Poisson binomial distribution), by convolving one event at a time."""
+    pmf = np.ones(1)
+    for q in np.asarray(p, float):
+        pmf = np.convolve(pmf, [1.0 - q, q])
+    return pmf
+
+
 def watched_until(runs: pd.DataFrame) -> np.ndarray:
     """Each run's time flowing disordered: to its ordering or arrest, else to its end."""
     ended = runs.regime.isin([ORDERED, JAMMED]).to_numpy()
@@ -48,7 +62,7 @@ def ordering_rates(runs: pd.DataFrame, t_horizon: float) -> pd.DataFrame:
         rows.append(dict(phi=phi, study_force=force, n_runs=len(cell), n_ordered=n,
                          n_arrested=int((cell.regime == JAMMED).sum()), watched=watched,
                          longest=float(cell.watched.max()), rate=rate, rate_low=low, rate_high=high,
-                         **{f"ordered_by_{t_horizon:g}": 1 - np.exp(-rate * t_horizon),
-                            f"ordered_by_{t_horizon:g}_low": 1 - np.exp(-low * t_horizon),
-                            f"ordered_by_{t_horizon:g}_high": 1 - np.exp(-high * t_horizon)}))
+                         **{f"ordered_by_{t_horizon:g}": float(ordered_within(rate, t_horizon)),
+                            f"ordered_by_{t_horizon:g}_low": float(ordered_within(low, t_horizon)),
+                            f"ordered_by_{t_horizon:g}_high": float(ordered_within(high, t_horizon))}))
     return pd.DataFrame(rows)
