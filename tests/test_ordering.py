@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from engine.analysis.ordering import (count_distribution, ordered_within, ordering_rates, poisson_rate_interval,
-                                     watched_until)
+from engine.analysis.ordering import (count_distribution, hazard_shape, ordered_within, ordering_rates,
+                                     poisson_rate_interval, watched_until)
 
 
 def test_the_poisson_interval_is_garwoods():
@@ -65,6 +65,30 @@ def test_the_count_of_unequal_chances_is_the_poisson_binomial_law():
     np.testing.assert_allclose(count_distribution(p), brute, rtol=1e-12)
     assert ordered_within(1e-3, np.log(2) / 1e-3) == pytest.approx(0.5)
     assert ordered_within(0.0, 700.0) == 0.0
+
+
+@pytest.mark.parametrize("beta", [0.5, 1.0, 2.0])
+def test_a_rate_that_falls_holds_or_rises_with_time_is_told_by_its_hazard_shape(beta):
+    """Weibull waits (survival exp(-lam t^beta)) cut off at unequal ends: beta given back, its
+    interval covering it about 95 % of the time, and the constant rate rejected only when it
+    does not hold."""
+    rng = np.random.default_rng(11)
+    lam = 1e-3 ** beta                   # the median wait near 700 t whatever beta
+    covered, betas, rejected = 0, [], 0
+    for i in range(200):
+        wait = (rng.exponential(1.0, 40) / lam) ** (1 / beta)
+        end = rng.uniform(300, 3000, 40)
+        shape = hazard_shape(np.minimum(wait, end), wait < end)
+        betas.append(shape["beta"])
+        covered += shape["beta_low"] <= beta <= shape["beta_high"]
+        rejected += shape["p_constant"] < 0.05
+    assert np.median(betas) == pytest.approx(beta, rel=0.1)
+    assert 0.90 <= covered / 200 <= 0.99
+    if beta == 1.0:
+        assert rejected / 200 <= 0.10
+    else:
+        assert rejected / 200 >= 0.5
+    assert np.isnan(hazard_shape([100.0, 300.0], [True, False])["beta"])     # one ordering: no shape
 
 
 def _predict_ordering_tool():

@@ -6,12 +6,14 @@ orders at a constant rate k in a cell, as a memoryless nucleation would, n order
 total watched time T give k = n / T at the likelihood's maximum, whatever the runs' lengths,
 and the exact (Garwood) interval of a Poisson count bounds it. Then 1 - exp(-k t) of the
 cell's runs order by t: what runs as long as the study's (t = 8000) would show. The constant
-rate is an assumption, not a finding: a few events cannot tell it from an induction time.
+rate is an assumption, not a finding: hazard_shape tests it against a rate that rises (an
+induction time) or falls with time, which few events tell apart only loosely.
 """
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import brentq, minimize_scalar
 from scipy.stats import chi2
 
 from .regimes import DISORDERED, JAMMED, ORDERED
@@ -39,6 +41,36 @@ def count_distribution(p) -> np.ndarray:
     for q in np.asarray(p, float):
         pmf = np.convolve(pmf, [1.0 - q, q])
     return pmf
+
+
+def hazard_shape(watched, ordered, level: float = LEVEL) -> dict:
+    """Does the ordering rate hold, rise or fall with time? The Weibull hazard
+    k(t) = lam beta t^(beta - 1) fitted to the times watched (`ordered`: the run ended by
+    ordering, else it was cut off there by arrest or by its end): beta = 1 is the constant rate,
+    beta < 1 a rate that falls (runs that have not ordered early mostly never will), beta > 1
+    an induction time. lam is profiled out (lam = n / sum t^beta); beta's interval is the
+    profile likelihood's, and p_constant the likelihood-ratio test of beta = 1."""
+    t = np.asarray(watched, float)
+    event = np.asarray(ordered, bool)
+    n = int(event.sum())
+    if n < 2:       # one event or none puts no bound on how the rate changes
+        return dict(n_ordered=n, beta=np.nan, beta_low=np.nan, beta_high=np.nan, p_constant=np.nan)
+    log_t_events = np.log(t[event]).sum()
+
+    def loglike(beta):
+        return n * np.log(beta) + n * np.log(n / np.sum(t ** beta)) + (beta - 1) * log_t_events - n
+
+    best = minimize_scalar(lambda lb: -loglike(np.exp(lb)), bounds=(np.log(0.02), np.log(20)), method="bounded")
+    beta, top = float(np.exp(best.x)), -best.fun
+    drop = 0.5 * chi2.ppf(level, 1)
+
+    def limit(far):     # where the profile falls `drop` below its top, between beta and `far`
+        if loglike(far) > top - drop:
+            return far
+        return brentq(lambda b: loglike(b) - (top - drop), min(beta, far), max(beta, far))
+
+    return dict(n_ordered=n, beta=beta, beta_low=limit(0.02), beta_high=limit(20.0),
+                p_constant=float(chi2.sf(2 * max(top - loglike(1.0), 0.0), 1)))
 
 
 def watched_until(runs: pd.DataFrame) -> np.ndarray:

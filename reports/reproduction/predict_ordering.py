@@ -1,10 +1,10 @@
 """The ordering rate put to a test. `predict`: from a runs table, the rate at which the
 disordered starts of a band of phi at one force order (engine.analysis.ordering: orderings
-over the time watched, pooled over the band's cells), and for each run of the band still
-flowing disordered the chance that it orders before it is taken on to T_TO, at that constant
-rate. `check`: the runs taken on, set beside those chances: which ordered in the time each
-was watched, and how likely that count is if the rate held (the Poisson binomial law of a sum
-of unequal chances).
+over the time watched, pooled over the band's cells) and how it changes with time (a Weibull
+hazard's shape), and for each run of the band still flowing disordered the chance that it
+orders before it is taken on to T_TO, at that constant rate. `check`: the runs taken on, set
+beside those chances: which ordered in the time each was watched, and how likely that count
+is if the rate held (the Poisson binomial law of a sum of unequal chances).
 
     python reports/reproduction/predict_ordering.py predict RUNS.csv FORCE PHI_MIN PHI_MAX T_TO OUT.csv
     python reports/reproduction/predict_ordering.py check PREDICTIONS.csv LATER_RUNS.csv [OUT.csv]
@@ -18,7 +18,8 @@ import sys
 import numpy as np
 import pandas as pd
 
-from engine.analysis.ordering import count_distribution, ordered_within, ordering_rates, poisson_rate_interval
+from engine.analysis.ordering import (count_distribution, hazard_shape, ordered_within, ordering_rates,
+                                     poisson_rate_interval, watched_until)
 from engine.analysis.regimes import DISORDERED, JAMMED, ORDERED
 
 KEY = ["phi", "study_force", "seed"]
@@ -35,6 +36,10 @@ def predict(runs_csv: str, force: float, phi_min: float, phi_max: float, t_to: f
     low, high = poisson_rate_interval(n, watched)
     print(f"{n} orderings in {watched:g} t watched over {len(cells)} cells ({runs.phi.min()}-{runs.phi.max()}): "
           f"rate {rate:.3g} per t (95 %: {low:.2g}-{high:.2g})")
+    starts = runs[runs.regime.isin([DISORDERED, ORDERED, JAMMED])]
+    shape = hazard_shape(watched_until(starts), starts.regime == ORDERED)
+    print(f"the rate's change with time (Weibull hazard ~ t^(beta - 1)): beta = {shape['beta']:.2f} "
+          f"(95 %: {shape['beta_low']:.2f}-{shape['beta_high']:.2f}); constant rate: p = {shape['p_constant']:.2g}")
     going_on = runs[(runs.regime == DISORDERED) & (runs.t_end < t_to)]
     table = going_on[KEY].assign(t_from=going_on.t_end, t_to=t_to, rate=rate, rate_low=low, rate_high=high)
     duration = table.t_to - table.t_from
