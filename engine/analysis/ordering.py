@@ -49,7 +49,8 @@ def hazard_shape(watched, ordered, level: float = LEVEL) -> dict:
     ordering, else it was cut off there by arrest or by its end): beta = 1 is the constant rate,
     beta < 1 a rate that falls (runs that have not ordered early mostly never will), beta > 1
     an induction time. lam is profiled out (lam = n / sum t^beta); beta's interval is the
-    profile likelihood's, and p_constant the likelihood-ratio test of beta = 1."""
+    profile likelihood's (searched over 0.02-20: a limit at either end means none there), and
+    p_constant the likelihood-ratio test of beta = 1."""
     t = np.asarray(watched, float)
     event = np.asarray(ordered, bool)
     n = int(event.sum())
