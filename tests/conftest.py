@@ -29,6 +29,16 @@ def make_state(model, position, velocity=None, omega=None):
     return s
 
 
+def report_tool(name):
+    """A script of reports/reproduction (not a package) loaded as a module, to test its functions."""
+    import importlib.util
+    path = Path(__file__).parents[1] / "reports" / "reproduction" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def overlap(state, i=0, j=1, lx=10.0):
     d = state.position[i] - state.position[j]
     d[0] -= lx * np.round(d[0] / lx)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from conftest import report_tool
 from engine.cli import main, params_from_args, parse_args
 from engine.output import CheckpointScheduleError, CheckpointWarning, previous_checkpoint
 from engine.simulation import run
@@ -149,21 +150,11 @@ def test_a_checkpoint_from_before_a_series_was_added_resumes_with_it_unknown_unt
     _assert_same_data(res.drop_vars(new), reference.drop_vars(new))
 
 
-def _campaign_state_tool():
-    import importlib.util
-    from pathlib import Path
-    path = Path(__file__).parents[1] / "reports" / "reproduction" / "state.py"
-    spec = importlib.util.spec_from_file_location("campaign_state", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_a_run_carried_to_another_machine_by_its_state_goes_on_as_one_run(tmp_path, reference, capsys):
     """reports/reproduction/state.py: a campaign's checkpoints saved (compressed) into a state
     directory and restored into a fresh copy extend there as one uninterrupted run; a restore
     never puts an earlier checkpoint over a later one."""
-    state = _campaign_state_tool()
+    state = report_tool("state")
     old, kept, new = tmp_path / "old", tmp_path / "state", tmp_path / "new"
     rel = "results/checkpoints/disordered/run.npz"
     (old / "results" / "checkpoints" / "disordered").mkdir(parents=True)

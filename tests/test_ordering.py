@@ -1,9 +1,11 @@
 """The ordering rate of a cell's disordered starts: exact Poisson intervals, each run watched
-until it orders, arrests or ends, and the rate of exponential waiting times given back."""
+until it orders, arrests or ends, the rate of exponential waiting times given back, the count
+of unequal chances, the hazard's shape, and reports/reproduction/predict_ordering.py."""
 import numpy as np
 import pandas as pd
 import pytest
 
+from conftest import report_tool
 from engine.analysis.ordering import (count_distribution, hazard_shape, ordered_within, ordering_rates,
                                      poisson_rate_interval, watched_until)
 
@@ -91,22 +93,12 @@ def test_a_rate_that_falls_holds_or_rises_with_time_is_told_by_its_hazard_shape(
     assert np.isnan(hazard_shape([100.0, 300.0], [True, False])["beta"])     # one ordering: no shape
 
 
-def _predict_ordering_tool():
-    import importlib.util
-    from pathlib import Path
-    path = Path(__file__).parents[1] / "reports" / "reproduction" / "predict_ordering.py"
-    spec = importlib.util.spec_from_file_location("predict_ordering", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_ordering_predicted_from_one_rate_is_checked_over_the_time_each_run_was_watched(tmp_path, capsys):
     """reports/reproduction/predict_ordering.py: the band's rate pooled over its cells (one
     ordering in 1000 t), each run still disordered given its chance to order before T_TO; then
     the runs taken on: an ordering counts only inside the time watched, an arrest ends the
     watch, a run stopped short counts for the part it reached."""
-    tool = _predict_ordering_tool()
+    tool = report_tool("predict_ordering")
     earlier = pd.concat([_runs(["ordered", "disordered"], [100.0, np.nan], [300.0, 300.0], phi=0.619),
                          _runs(["disordered", "disordered"], [np.nan, np.nan], [300.0, 300.0], phi=0.621),
                          _runs(["disordered"], [np.nan], [300.0], phi=0.64),            # outside the band
