@@ -80,14 +80,20 @@ def watched_until(runs: pd.DataFrame) -> np.ndarray:
     return np.where(ended, runs.t_transition.to_numpy(float), runs.t_end.to_numpy(float))
 
 
+def disordered_starts(runs: pd.DataFrame) -> pd.DataFrame:
+    """The runs (runs.csv's columns) from a disordered start that ran, to an ordering, an
+    arrest or their end, each with its time watched (`watched`)."""
+    starts = runs[(runs.start == DISORDERED) & runs.regime.isin([DISORDERED, ORDERED, JAMMED])].copy()
+    starts["watched"] = watched_until(starts)
+    return starts
+
+
 def ordering_rates(runs: pd.DataFrame, t_horizon: float) -> pd.DataFrame:
     """Per (phi, study_force) cell of disordered starts (runs.csv's columns): runs, orderings,
     arrests, time watched, the ordering rate with its interval, and the fraction ordered by
     `t_horizon` that the rate and its interval give."""
-    starts = runs[(runs.start == DISORDERED) & runs.regime.isin([DISORDERED, ORDERED, JAMMED])].copy()
-    starts["watched"] = watched_until(starts)
     rows = []
-    for (phi, force), cell in starts.groupby(["phi", "study_force"], sort=True):
+    for (phi, force), cell in disordered_starts(runs).groupby(["phi", "study_force"], sort=True):
         n = int((cell.regime == ORDERED).sum())
         watched = float(cell.watched.sum())
         low, high = poisson_rate_interval(n, watched)

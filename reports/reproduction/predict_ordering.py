@@ -18,8 +18,8 @@ import sys
 import numpy as np
 import pandas as pd
 
-from engine.analysis.ordering import (count_distribution, hazard_shape, ordered_within, ordering_rates,
-                                     poisson_rate_interval, watched_until)
+from engine.analysis.ordering import (count_distribution, disordered_starts, hazard_shape, ordered_within,
+                                     poisson_rate_interval)
 from engine.analysis.regimes import DISORDERED, JAMMED, ORDERED
 
 KEY = ["phi", "study_force", "seed"]
@@ -27,20 +27,19 @@ KEY = ["phi", "study_force", "seed"]
 
 def predict(runs_csv: str, force: float, phi_min: float, phi_max: float, t_to: float, out: str) -> pd.DataFrame:
     runs = pd.read_csv(runs_csv)
-    runs = runs[(runs.start == DISORDERED) & (runs.study_force == force) & runs.phi.between(phi_min, phi_max)]
-    cells = ordering_rates(runs, t_to)
-    if cells.empty:
+    starts = disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
+    if starts.empty:
         raise SystemExit(f"{runs_csv} has no disordered starts at F = {force:g}, phi {phi_min}-{phi_max}")
-    n, watched = int(cells.n_ordered.sum()), float(cells.watched.sum())
+    ordered = (starts.regime == ORDERED).to_numpy()
+    n, watched = int(ordered.sum()), float(starts.watched.sum())
     rate = n / watched
     low, high = poisson_rate_interval(n, watched)
-    print(f"{n} orderings in {watched:g} t watched over {len(cells)} cells ({runs.phi.min()}-{runs.phi.max()}): "
-          f"rate {rate:.3g} per t (95 %: {low:.2g}-{high:.2g})")
-    starts = runs[runs.regime.isin([DISORDERED, ORDERED, JAMMED])]
-    shape = hazard_shape(watched_until(starts), starts.regime == ORDERED)
+    print(f"{n} orderings in {watched:g} t watched over {starts.phi.nunique()} cells "
+          f"({starts.phi.min()}-{starts.phi.max()}): rate {rate:.3g} per t (95 %: {low:.2g}-{high:.2g})")
+    shape = hazard_shape(starts.watched, ordered)
     print(f"the rate's change with time (Weibull hazard ~ t^(beta - 1)): beta = {shape['beta']:.2f} "
           f"(95 %: {shape['beta_low']:.2f}-{shape['beta_high']:.2f}); constant rate: p = {shape['p_constant']:.2g}")
-    going_on = runs[(runs.regime == DISORDERED) & (runs.t_end < t_to)]
+    going_on = starts[(starts.regime == DISORDERED) & (starts.t_end < t_to)]
     table = going_on[KEY].assign(t_from=going_on.t_end, t_to=t_to, rate=rate, rate_low=low, rate_high=high)
     duration = table.t_to - table.t_from
     table["p_order"] = ordered_within(rate, duration)
