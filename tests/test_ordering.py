@@ -126,3 +126,19 @@ def test_ordering_predicted_from_one_rate_is_checked_over_the_time_each_run_was_
     np.testing.assert_allclose(checked.p_watched, p)
     pmf = count_distribution(p)
     assert f"P(N >= 1) = {pmf[1:].sum():.3g}" in capsys.readouterr().out
+
+
+def test_creep_gives_back_a_known_slope_and_its_error():
+    """creep.py's slope: v = 10 (1 + 0.03 (t - 300) / 1000) + noise comes back as +3 % per
+    1000 t, within its error; the same series without the trend gives a slope within 3 errors
+    of zero, and a steeper one a larger slope."""
+    creep = report_tool("creep").creep
+    rng = np.random.default_rng(5)
+    time = np.arange(0.0, 1000.0, 0.5)
+    noise = rng.normal(0.0, 0.5, time.size)
+    slope, err = creep(time, 10 * (1 + 0.03 * (time - 300) / 1000) + noise, 300.0)
+    assert 0 < err < 0.01 and abs(slope - 0.03) < 3 * err
+    flat, flat_err = creep(time, 10 + noise, 300.0)
+    assert abs(flat) < 3 * flat_err
+    steep, _ = creep(time, 10 * (1 + 0.1 * (time - 300) / 1000) + noise, 300.0)
+    assert steep > slope + 5 * err

@@ -1,0 +1,75 @@
+"""Does disordered flow near jamming creep? v_shear's slope over t >= T_FROM in each run of
+RUNS.csv (draw.py's runs.csv) that flows disordered from a disordered start to MIN_T_END or
+beyond, read from its file or checkpoint (RUNS.csv's path, under the directory that holds the
+campaign's working copy, as draw.py names them).
+
+    python reports/reproduction/creep.py RUNS.csv ROOT FORCE PHI_MIN PHI_MAX T_FROM MIN_T_END OUT.csv
+    # e.g. reports/reproduction/mid-h0.35/runs.csv /work 100000 0.619 0.627 300 450 creep.csv
+
+Per run: v's relative slope (per 1000 t) by least squares over means of 50 t blocks (blocks
+much longer than v's correlation time, so their scatter gives the slope's error), and the
+stationarity test's drift between halves (runs.csv). Pooled: the slopes' mean with the error
+of their scatter (walls differ), and a sign test of the drifts (a stationary flow's drift is
+as often negative as positive)."""
+import os
+import sys
+import tempfile
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+from scipy import stats
+
+from engine.analysis.stationarity import stationary_part
+from engine.simulation import write_run_from_checkpoint
+
+BLOCK = 50.0
+
+
+def run_file(root: str, path: str, scratch: str) -> str:
+    """A run's file: RUNS.csv's path under root, written from its checkpoint if that is what it names."""
+    path = os.path.join(root, path)
+    if path.endswith(".nc"):
+        return path
+    out = os.path.join(scratch, os.path.basename(path)[: -len(".npz")] + ".nc")
+    write_run_from_checkpoint(path, out)
+    return out
+
+
+def creep(time: np.ndarray, v: np.ndarray, t_from: float) -> tuple[float, float]:
+    """v's slope over t >= t_from relative to its mean, per 1000 t, and its standard error."""
+    edges = np.arange(t_from, time[-1] + 1e-9, BLOCK)
+    mids = (edges[:-1] + edges[1:]) / 2
+    means = np.array([v[(time >= a) & (time < a + BLOCK)].mean() for a in edges[:-1]])
+    fit = stats.linregress(mids, means)
+    scale = 1000.0 / means.mean()
+    return fit.slope * scale, fit.stderr * scale
+
+
+def main(runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out):
+    force, phi_min, phi_max, t_from, min_t_end = map(float, (force, phi_min, phi_max, t_from, min_t_end))
+    runs = pd.read_csv(runs_csv)
+    runs = runs[(runs.start == "disordered") & (runs.regime == "disordered") & np.isclose(runs.study_force, force)
+                & (runs.phi >= phi_min - 1e-9) & (runs.phi <= phi_max + 1e-9) & (runs.t_end >= min_t_end)]
+    rows = []
+    with tempfile.TemporaryDirectory() as scratch:
+        for r in runs.sort_values(["phi", "seed"]).itertuples():
+            with xr.open_dataset(run_file(root, r.path, scratch)) as ds:
+                slope, err = creep(ds.time.values, ds.v_shear.values, t_from)
+            rows.append({"phi": r.phi, "study_force": force, "seed": r.seed, "t_end": r.t_end,
+                         "v_mean": r.v_shear_mean, "slope_per_1000t": slope, "slope_err": err, "drift_se": r.drift})
+    table = pd.DataFrame(rows)
+    table.round(5).to_csv(out, index=False)
+    mean, err = table.slope_per_1000t.mean(), table.slope_per_1000t.std(ddof=1) / np.sqrt(len(table))
+    positive = int((table.drift_se > 0).sum())
+    sign_p = stats.binomtest(positive, len(table), 0.5, alternative="greater").pvalue
+    print(table.round(4).to_string(index=False))
+    print(f"{len(table)} runs: v's relative slope over t >= {t_from:g}: {mean * 100:+.2f} % per 1000 t "
+          f"± {err * 100:.2f} (mean and scatter); drifts positive in {positive} of {len(table)} "
+          f"(sign test, one-sided: p = {sign_p:.3f})")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 9:
+        sys.exit(__doc__)
+    main(*sys.argv[1:])
