@@ -20,7 +20,6 @@ import pandas as pd
 import xarray as xr
 from scipy import stats
 
-from engine.analysis.stationarity import stationary_part
 from engine.simulation import write_run_from_checkpoint
 
 BLOCK = 50.0
@@ -48,6 +47,8 @@ def creep(time: np.ndarray, v: np.ndarray, t_from: float) -> tuple[float, float]
 
 def main(runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out):
     force, phi_min, phi_max, t_from, min_t_end = map(float, (force, phi_min, phi_max, t_from, min_t_end))
+    if min_t_end < t_from + 3 * BLOCK:
+        sys.exit(f"MIN_T_END must be at least T_FROM + {3 * BLOCK:g}: a slope wants three {BLOCK:g} t blocks")
     runs = pd.read_csv(runs_csv)
     runs = runs[(runs.start == "disordered") & (runs.regime == "disordered") & np.isclose(runs.study_force, force)
                 & (runs.phi >= phi_min - 1e-9) & (runs.phi <= phi_max + 1e-9) & (runs.t_end >= min_t_end)]
