@@ -20,6 +20,8 @@ import pandas as pd
 import xarray as xr
 from scipy import stats
 
+from engine.analysis.ordering import disordered_starts
+from engine.analysis.regimes import DISORDERED
 from engine.simulation import write_run_from_checkpoint
 
 BLOCK = 50.0
@@ -50,8 +52,11 @@ def main(runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out):
     if min_t_end < t_from + 3 * BLOCK:
         sys.exit(f"MIN_T_END must be at least T_FROM + {3 * BLOCK:g}: a slope wants three {BLOCK:g} t blocks")
     runs = pd.read_csv(runs_csv)
-    runs = runs[(runs.start == "disordered") & (runs.regime == "disordered") & np.isclose(runs.study_force, force)
-                & (runs.phi >= phi_min - 1e-9) & (runs.phi <= phi_max + 1e-9) & (runs.t_end >= min_t_end)]
+    starts = disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
+    runs = starts[(starts.regime == DISORDERED) & (starts.t_end >= min_t_end)]
+    if not len(runs):
+        raise SystemExit(f"{runs_csv} has no disordered flow to t >= {min_t_end:g} at F = {force:g}, "
+                         f"phi {phi_min}-{phi_max}")
     rows = []
     with tempfile.TemporaryDirectory() as scratch:
         for r in runs.sort_values(["phi", "seed"]).itertuples():
