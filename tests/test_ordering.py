@@ -142,3 +142,20 @@ def test_creep_gives_back_a_known_slope_and_its_error():
     assert abs(flat) < 3 * flat_err
     steep, _ = creep(time, 10 * (1 + 0.1 * (time - 300) / 1000) + noise, 300.0)
     assert steep > slope + 5 * err
+
+
+def test_creep_late_window_tests_only_the_series_after_t_from():
+    """creep.py's late window: v rising by 20 % over t < 300 and flat after it passes the
+    stationarity test from t = 300 with the flat part's mean; one still rising by 3 % per
+    1000 t after 300 fails it by the drift between its halves."""
+    tool = report_tool("creep")
+    criteria = tool.Criteria()
+    rng = np.random.default_rng(6)
+    time = np.arange(0.0, 1000.0, 0.5)
+    noise = rng.normal(0.0, 0.5, time.size)
+    settled = 10 * (1 + 0.2 * np.minimum(time - 300, 0) / 300) + noise
+    late = tool.late_window(time, settled, 300.0, criteria)
+    assert late["late_transient_reason"] == "" and late["late_window_start"] >= 300
+    assert abs(late["v_late"] - 10) < 3 * late["v_late_sem"] and late["v_late_sem"] < 0.05
+    rising = tool.late_window(time, settled + 0.3 * np.maximum(time - 300, 0) / 1000, 300.0, criteria)
+    assert "drifts by" in rising["late_transient_reason"] and rising["late_drift_se"] > 3

@@ -1,16 +1,20 @@
 """Does disordered flow near jamming creep? v_shear's slope over t >= T_FROM in each run of
 RUNS.csv (draw.py's runs.csv) that flows disordered from a disordered start to MIN_T_END or
 beyond, read from its file or checkpoint (RUNS.csv's path, under the directory that holds the
-campaign's working copy, as draw.py names them).
+campaign's working copy, as draw.py names them) up to RUNS.csv's t_end, so that a run taken
+on since draw.py ran gives the same row.
 
-    python reports/reproduction/creep.py RUNS.csv ROOT FORCE PHI_MIN PHI_MAX T_FROM MIN_T_END OUT.csv
-    # e.g. reports/reproduction/mid-h0.35/runs.csv /work 100000 0.619 0.627 300 450 creep.csv
+    python reports/reproduction/creep.py CONFIG RUNS.csv ROOT FORCE PHI_MIN PHI_MAX T_FROM MIN_T_END OUT.csv
+    # e.g. config/reproduction.yaml reports/reproduction/mid-h0.35/runs.csv /work 100000 0.619 0.627 300 450 creep.csv
 
 Per run: v's relative slope (per 1000 t) by least squares over means of 50 t blocks (blocks
 much longer than v's correlation time, so their scatter gives the slope's error), and the
 stationarity test's drift between halves (runs.csv). Pooled: the slopes' mean with the error
 of their scatter (walls differ), and a sign test of the drifts (a stationary flow's drift is
-as often negative as positive)."""
+as often negative as positive). Beside them, the pipeline's stationarity test (CONFIG's
+criteria) run again on the series from T_FROM on only: its eta, whether it passes, and how
+far its eta lies from the pipeline's (whose window starts where the equilibration test puts
+it, often at t < 50): what a later window start would change."""
 import os
 import sys
 import tempfile
@@ -18,10 +22,12 @@ import tempfile
 import numpy as np
 import pandas as pd
 import xarray as xr
+import yaml
 from scipy import stats
 
 from engine.analysis.ordering import disordered_starts
 from engine.analysis.regimes import DISORDERED
+from engine.analysis.stationarity import Criteria, stationary_part
 from engine.simulation import write_run_from_checkpoint
 
 BLOCK = 50.0
@@ -47,7 +53,16 @@ def creep(time: np.ndarray, v: np.ndarray, t_from: float) -> tuple[float, float]
     return fit.slope * scale, fit.stderr * scale
 
 
-def main(runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out):
+def late_window(time: np.ndarray, v: np.ndarray, t_from: float, criteria: Criteria) -> dict:
+    """The stationarity test on v over t >= t_from only (merge.summarise_run's, with t_from for
+    the last regime change): v's mean, its error, the halves' drift and '' if it passes, else why."""
+    st = stationary_part(time, v, t_from, criteria.min_fraction)
+    return {"v_late": st.mean, "v_late_sem": st.sem, "late_window_start": st.t_start, "late_drift_se": st.drift,
+            "late_transient_reason": criteria.why_transient(st, span=float(time[-1] - t_from))}
+
+
+def main(config, runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out):
+    criteria = Criteria.from_config(yaml.safe_load(open(config))["stationarity"])
     force, phi_min, phi_max, t_from, min_t_end = map(float, (force, phi_min, phi_max, t_from, min_t_end))
     if min_t_end < t_from + 3 * BLOCK:
         sys.exit(f"MIN_T_END must be at least T_FROM + {3 * BLOCK:g}: a slope wants three {BLOCK:g} t blocks")
@@ -61,21 +76,35 @@ def main(runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out):
     with tempfile.TemporaryDirectory() as scratch:
         for r in runs.sort_values(["phi", "seed"]).itertuples():
             with xr.open_dataset(run_file(root, r.path, scratch)) as ds:
-                slope, err = creep(ds.time.values, ds.v_shear.values, t_from)
+                kept = ds.time.values <= r.t_end + 1e-9
+                time, v = ds.time.values[kept], ds.v_shear.values[kept]
+            slope, err = creep(time, v, t_from)
+            late = late_window(time, v, t_from, criteria)
             rows.append({"phi": r.phi, "study_force": force, "seed": r.seed, "t_end": r.t_end,
-                         "v_mean": r.v_shear_mean, "slope_per_1000t": slope, "slope_err": err, "drift_se": r.drift})
+                         "v_mean": r.v_shear_mean, "slope_per_1000t": slope, "slope_err": err, "drift_se": r.drift,
+                         "stationary": r.stationary, "window_start": r.window_start, "eta": r.eta,
+                         **late, "eta_late": r.study_force / late["v_late"],
+                         "eta_late_sem": r.study_force * late["v_late_sem"] / late["v_late"] ** 2})
     table = pd.DataFrame(rows)
+    table["eta_late_shift"] = table.eta_late / table.eta - 1
     table.round(5).to_csv(out, index=False)
     mean, err = table.slope_per_1000t.mean(), table.slope_per_1000t.std(ddof=1) / np.sqrt(len(table))
     positive = int((table.drift_se > 0).sum())
     sign_p = stats.binomtest(positive, len(table), 0.5, alternative="greater").pvalue
-    print(table.round(4).to_string(index=False))
+    shown = ["phi", "seed", "t_end", "slope_per_1000t", "slope_err", "drift_se", "stationary", "window_start",
+             "eta", "eta_late", "eta_late_sem", "late_drift_se", "eta_late_shift"]
+    print(table[shown].round(4).to_string(index=False))
     print(f"{len(table)} runs: v's relative slope over t >= {t_from:g}: {mean * 100:+.2f} % per 1000 t "
           f"± {err * 100:.2f} (mean and scatter); drifts positive in {positive} of {len(table)} "
           f"(sign test, one-sided: p = {sign_p:.3f})")
+    late_ok = table.late_transient_reason.fillna("") == ""
+    print(f"window from t = {t_from:g}: {int(late_ok.sum())} of {len(table)} pass the stationarity test "
+          f"(the pipeline's windows: {int(table.stationary.sum())}); eta from it lies "
+          f"{table.eta_late_shift.min() * 100:+.1f} % to {table.eta_late_shift.max() * 100:+.1f} % from the pipeline's "
+          f"(median {table.eta_late_shift.median() * 100:+.1f} %)")
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 9:
+    if len(sys.argv) != 10:
         sys.exit(__doc__)
     main(*sys.argv[1:])
