@@ -159,3 +159,18 @@ def test_creep_late_window_tests_only_the_series_after_t_from():
     assert abs(late["v_late"] - 10) < 3 * late["v_late_sem"] and late["v_late_sem"] < 0.05
     rising = tool.late_window(time, settled + 0.3 * np.maximum(time - 300, 0) / 1000, 300.0, criteria)
     assert "drifts by" in rising["late_transient_reason"] and rising["late_drift_se"] > 3
+
+
+def test_creep_late_windows_replace_only_the_band_runs_given():
+    """creep.py's with_late_windows: the run its table names (a disordered start) takes the late
+    window's v, eta and verdict; the same cell's ordered start and other runs keep theirs."""
+    tool = report_tool("creep")
+    runs = pd.DataFrame({"start": ["disordered", "ordered", "disordered"], "phi": [0.619, 0.619, 0.621],
+                         "study_force": [1e5] * 3, "seed": [3, 3, 3], "v_shear_mean": [21.8, 90.0, 19.3],
+                         "v_shear_sem": [0.04] * 3, "eta": [4580.0, 1111.0, 5183.0], "eta_sem": [8.0, 3.0, 12.0],
+                         "drift": [4.2, 0.1, 0.5], "stationary": [False, True, True], "transient_reason": ["drifts", "", ""]})
+    table = pd.DataFrame({"phi": [0.619], "study_force": [1e5], "seed": [3], "v_late": [21.9], "v_late_sem": [0.05],
+                          "eta_late": [4565.0], "eta_late_sem": [9.7], "late_drift_se": [1.0], "late_transient_reason": [""]})
+    late = tool.with_late_windows(runs, table)
+    assert late.loc[0, "eta"] == 4565.0 and bool(late.loc[0, "stationary"]) and late.loc[0, "drift"] == 1.0
+    assert late.loc[1:].equals(runs.loc[1:]) and runs.loc[0, "eta"] == 4580.0

@@ -14,7 +14,8 @@ of their scatter (walls differ), and a sign test of the drifts (a stationary flo
 as often negative as positive). Beside them, the pipeline's stationarity test (CONFIG's
 criteria) run again on the series from T_FROM on only: its eta, whether it passes, and how
 far its eta lies from the pipeline's (whose window starts where the equilibration test puts
-it, often at t < 50): what a later window start would change."""
+it, often at t < 50), and the seed-shift fit (CONFIG's phi window) with these windows in
+place of the pipeline's for the band's long runs: what a later window start would change."""
 import os
 import sys
 import tempfile
@@ -25,6 +26,7 @@ import xarray as xr
 import yaml
 from scipy import stats
 
+from engine.analysis.fits import fit_divergence_shifted
 from engine.analysis.ordering import disordered_starts
 from engine.analysis.regimes import DISORDERED
 from engine.analysis.stationarity import Criteria, stationary_part
@@ -34,10 +36,14 @@ BLOCK = 50.0
 
 
 def run_file(root: str, path: str, scratch: str) -> str:
-    """A run's file: RUNS.csv's path under root, written from its checkpoint if that is what it names."""
+    """A run's file: RUNS.csv's path under root, written from its checkpoint if that is what it
+    names, or if the file is gone because the run is being taken on (Snakemake removes a job's
+    output while it runs; the checkpoint holds the series to t_end and beyond)."""
     path = os.path.join(root, path)
     if path.endswith(".nc"):
-        return path
+        if os.path.exists(path):
+            return path
+        path = path.replace(f"{os.sep}results{os.sep}runs{os.sep}", f"{os.sep}results{os.sep}checkpoints{os.sep}")[:-3] + ".npz"
     out = os.path.join(scratch, os.path.basename(path)[: -len(".npz")] + ".nc")
     write_run_from_checkpoint(path, out)
     return out
@@ -61,13 +67,27 @@ def late_window(time: np.ndarray, v: np.ndarray, t_from: float, criteria: Criter
             "late_transient_reason": criteria.why_transient(st, span=float(time[-1] - t_from))}
 
 
+def with_late_windows(runs: pd.DataFrame, table: pd.DataFrame) -> pd.DataFrame:
+    """runs with each of table's runs (disordered starts) given its late window's v, eta,
+    their errors and its verdict in place of the pipeline's window's."""
+    late = runs.copy()
+    for c in table.itertuples():
+        i = late.index[(late.start == DISORDERED) & np.isclose(late.phi, c.phi) & (late.study_force == c.study_force)
+                       & (late.seed == c.seed)]
+        late.loc[i, ["v_shear_mean", "v_shear_sem", "eta", "eta_sem", "drift", "stationary", "transient_reason"]] = \
+            [c.v_late, c.v_late_sem, c.eta_late, c.eta_late_sem, c.late_drift_se, c.late_transient_reason == "",
+             c.late_transient_reason]
+    return late
+
+
 def main(config, runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out):
-    criteria = Criteria.from_config(yaml.safe_load(open(config))["stationarity"])
+    cfg = yaml.safe_load(open(config))
+    criteria = Criteria.from_config(cfg["stationarity"])
     force, phi_min, phi_max, t_from, min_t_end = map(float, (force, phi_min, phi_max, t_from, min_t_end))
     if min_t_end < t_from + 3 * BLOCK:
         sys.exit(f"MIN_T_END must be at least T_FROM + {3 * BLOCK:g}: a slope wants three {BLOCK:g} t blocks")
-    runs = pd.read_csv(runs_csv)
-    starts = disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
+    all_runs = pd.read_csv(runs_csv)
+    starts = disordered_starts(all_runs[(all_runs.study_force == force) & all_runs.phi.between(phi_min, phi_max)])
     runs = starts[(starts.regime == DISORDERED) & (starts.t_end >= min_t_end)]
     if not len(runs):
         raise SystemExit(f"{runs_csv} has no disordered flow to t >= {min_t_end:g} at F = {force:g}, "
@@ -102,6 +122,16 @@ def main(config, runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out
           f"(the pipeline's windows: {int(table.stationary.sum())}); eta from it lies "
           f"{table.eta_late_shift.min() * 100:+.1f} % to {table.eta_late_shift.max() * 100:+.1f} % from the pipeline's "
           f"(median {table.eta_late_shift.median() * 100:+.1f} %)")
+    window = cfg["fits"]["phi_min"], cfg["fits"]["phi_max"]
+    for name, rows_used in (("the pipeline's windows", all_runs), (f"windows from t = {t_from:g} for these runs",
+                                                                   with_late_windows(all_runs, table))):
+        fit = fit_divergence_shifted(rows_used, *window)
+        if fit["status"] != "ok":
+            print(f"seed-shift fit, {name}: {fit['status']}")
+            continue
+        phi_c = next((c for c in fit["phi_c"] if c["study_force"] == force), None)
+        at_force = f"phi_c({force:g}) = {phi_c['phi_c']:.4f} ± {phi_c['phi_c_err']:.4f}" if phi_c else ""
+        print(f"seed-shift fit, {name}: {fit['n_cells']} runs, b = {fit['b']:.4f} ± {fit['b_err']:.4f}, {at_force}")
 
 
 if __name__ == "__main__":
