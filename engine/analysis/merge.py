@@ -28,7 +28,7 @@ import xarray as xr
 
 from ..params import STUDY_PLATE_AREA
 from .regimes import DISORDERED, JAMMED, ORDERED, REGIMES, Thresholds, cell_regime, classify
-from .stationarity import Criteria, stationary_part
+from .stationarity import Criteria
 
 SERIES_KEPT = ("v_shear", "psi6", "S_k", "S_peak", "kz_peak")
 # parameters of the model that every run of one table must share (the others, such as t_max,
@@ -124,8 +124,7 @@ def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Cr
     else:
         # the stationary part is sought after the last regime change: ordering, or the start
         t_from = c.t_transition if c.regime == ORDERED else t[1]
-        st = stationary_part(t, v, t_from, criteria.min_fraction)
-        why = criteria.why_transient(st, span=float(t[-1] - t_from))
+        st, why = criteria.judge(t, v, t_from)
         if st.n_samples and st.mean <= 0:
             why = why or "mean v_shear <= 0"
         s.transient_reason, s.stationary = why, not why

@@ -100,6 +100,12 @@ class Criteria:
     def from_config(cls, cfg: dict) -> "Criteria":
         return cls(**{k: cfg[k] for k in cls.__dataclass_fields__ if k in cfg})
 
+    def judge(self, time: np.ndarray, x: np.ndarray, t_from: float) -> tuple[Stationary, str]:
+        """The stationary part of x(time) from t_from on (the last regime change, or any later
+        start), and '' if it is stationary enough over the time since t_from, else the reason."""
+        st = stationary_part(time, x, t_from, self.min_fraction)
+        return st, self.why_transient(st, span=float(time[-1] - t_from))
+
     def why_transient(self, s: Stationary, span: float) -> str:
         """'' if `s` is stationary enough over a stretch of time `span`; else the reason."""
         if s.n_samples == 0:

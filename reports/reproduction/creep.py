@@ -29,7 +29,7 @@ from scipy import stats
 from engine.analysis.fits import fit_divergence_shifted
 from engine.analysis.ordering import disordered_starts
 from engine.analysis.regimes import DISORDERED
-from engine.analysis.stationarity import Criteria, stationary_part
+from engine.analysis.stationarity import Criteria
 from engine.simulation import write_run_from_checkpoint
 
 BLOCK = 50.0
@@ -60,11 +60,11 @@ def creep(time: np.ndarray, v: np.ndarray, t_from: float) -> tuple[float, float]
 
 
 def late_window(time: np.ndarray, v: np.ndarray, t_from: float, criteria: Criteria) -> dict:
-    """The stationarity test on v over t >= t_from only (merge.summarise_run's, with t_from for
-    the last regime change): v's mean, its error, the halves' drift and '' if it passes, else why."""
-    st = stationary_part(time, v, t_from, criteria.min_fraction)
+    """The pipeline's stationarity test (Criteria.judge, as merge.summarise_run runs it) on v over
+    t >= t_from only: v's mean, its error, the halves' drift and '' if it passes, else why."""
+    st, why = criteria.judge(time, v, t_from)
     return {"v_late": st.mean, "v_late_sem": st.sem, "late_window_start": st.t_start, "late_drift_se": st.drift,
-            "late_transient_reason": criteria.why_transient(st, span=float(time[-1] - t_from))}
+            "late_transient_reason": why}
 
 
 def with_late_windows(runs: pd.DataFrame, table: pd.DataFrame) -> pd.DataFrame:
