@@ -100,6 +100,12 @@ def check_same_model(datasets: dict[str, xr.Dataset]) -> None:
         raise MixedRunsError("runs of different model parameters cannot share one table:\n  " + "\n  ".join(problems))
 
 
+def viscosity(study_force: float, v: float, v_sem: float) -> tuple[float, float]:
+    """eta = F / v_shear in the study's units (F on its plate area) and its error, from
+    v_shear's mean and standard error."""
+    return study_force / v, study_force * v_sem / v ** 2
+
+
 def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Criteria(),
                   plate_area: float = STUDY_PLATE_AREA, ds: xr.Dataset | None = None,
                   load_error: str = "") -> tuple[RunSummary, xr.Dataset | None]:
@@ -132,8 +138,7 @@ def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Cr
         s.v_shear_mean, s.v_shear_sem = st.mean, st.sem
         if st.mean > 0:
             study_force = base["force"] / plate_area * STUDY_PLATE_AREA
-            s.eta = study_force / st.mean
-            s.eta_sem = study_force * st.sem / st.mean ** 2
+            s.eta, s.eta_sem = viscosity(study_force, st.mean, st.sem)
         win = t >= st.t_start if st.n_samples else t >= t[-1]
     # the later half of the time before ordering; psi6's running mean trails, so the rise
     # starts up to `smooth` samples before t_transition

@@ -27,6 +27,7 @@ import yaml
 from scipy import stats
 
 from engine.analysis.fits import fit_divergence_shifted
+from engine.analysis.merge import viscosity
 from engine.analysis.ordering import disordered_starts
 from engine.analysis.regimes import DISORDERED
 from engine.analysis.stationarity import Criteria
@@ -100,11 +101,11 @@ def main(config, runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out
                 time, v = ds.time.values[kept], ds.v_shear.values[kept]
             slope, err = creep(time, v, t_from)
             late = late_window(time, v, t_from, criteria)
+            eta_late, eta_late_sem = viscosity(r.study_force, late["v_late"], late["v_late_sem"])
             rows.append({"phi": r.phi, "study_force": force, "seed": r.seed, "t_end": r.t_end,
                          "v_mean": r.v_shear_mean, "slope_per_1000t": slope, "slope_err": err, "drift_se": r.drift,
                          "stationary": r.stationary, "window_start": r.window_start, "eta": r.eta,
-                         **late, "eta_late": r.study_force / late["v_late"],
-                         "eta_late_sem": r.study_force * late["v_late_sem"] / late["v_late"] ** 2})
+                         **late, "eta_late": eta_late, "eta_late_sem": eta_late_sem})
     table = pd.DataFrame(rows)
     table["eta_late_shift"] = table.eta_late / table.eta - 1
     table.round(5).to_csv(out, index=False)
