@@ -13,7 +13,7 @@ import math
 import os
 import sys
 
-from .params import STUDY_PLATE_AREA, ParameterError, Params
+from .params import ParameterError, Params, box_force
 from .readings import READINGS
 from .start import PackingError
 
@@ -51,7 +51,7 @@ def params_from_args(args: argparse.Namespace) -> Params:
     if args.stress is not None:
         kw["force"] = args.stress * area
     elif args.study_force is not None:
-        kw["force"] = args.study_force / STUDY_PLATE_AREA * area
+        kw["force"] = box_force(args.study_force, area)
     elif args.force is None:
         kw["force"] = Params.force
     return Params(**kw)

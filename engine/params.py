@@ -24,6 +24,17 @@ PHI_MAX = 0.74          # close packing of spheres
 STUDY_PLATE_AREA = 16.0 * 16.0   # the study's F values are forces on its 16 x 16 plate
 
 
+def study_force(force, plate_area):
+    """The force on the study's 16 x 16 plate at the shear stress that `force` puts on a plate
+    of `plate_area` (the study's F); numbers or arrays."""
+    return force / plate_area * STUDY_PLATE_AREA
+
+
+def box_force(study_force, plate_area):
+    """The force on a plate of `plate_area` at the shear stress of the study's F = `study_force`."""
+    return study_force / STUDY_PLATE_AREA * plate_area
+
+
 class ParameterError(ValueError):
     """A parameter is out of range or inconsistent; the message names it."""
 
@@ -98,7 +109,7 @@ class Params:
     @property
     def study_force(self) -> float:
         """The force on the study's 16 x 16 plate at this shear stress (the study's F)."""
-        return self.shear_stress * STUDY_PLATE_AREA
+        return study_force(self.force, self.lx * self.ly)
 
     @property
     def collision_time(self) -> float:

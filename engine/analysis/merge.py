@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from ..params import STUDY_PLATE_AREA
+from ..params import STUDY_PLATE_AREA, study_force
 from .regimes import DISORDERED, JAMMED, ORDERED, REGIMES, Thresholds, cell_regime, classify
 from .stationarity import Criteria
 
@@ -137,8 +137,7 @@ def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Cr
         s.window_start, s.n_independent, s.inefficiency, s.drift = st.t_start, st.n_independent, st.inefficiency, st.drift
         s.v_shear_mean, s.v_shear_sem = st.mean, st.sem
         if st.mean > 0:
-            study_force = base["force"] / plate_area * STUDY_PLATE_AREA
-            s.eta, s.eta_sem = viscosity(study_force, st.mean, st.sem)
+            s.eta, s.eta_sem = viscosity(study_force(base["force"], plate_area), st.mean, st.sem)
         win = t >= st.t_start if st.n_samples else t >= t[-1]
     # the later half of the time before ordering; psi6's running mean trails, so the rise
     # starts up to `smooth` samples before t_transition
@@ -180,7 +179,7 @@ def merge_runs(cells: list[dict], paths: list[str], th: Thresholds, criteria: Cr
                                     "flag_meanings": "failed " + " ".join(REGIMES)}
     ds = xr.merge([scalars, *series], join="outer", compat="no_conflicts") if series else scalars
     ds = ds.assign_coords(stress=("force", ds.force.values / plate_area),
-                          study_force=("force", ds.force.values / plate_area * STUDY_PLATE_AREA))
+                          study_force=("force", study_force(ds.force.values, plate_area)))
     units = {"eta": "m / (d t)", "eta_sem": "m / (d t)", "v_shear_mean": "d / t", "v_shear_sem": "d / t",
              "t_transition": "t", "t_end": "t", "window_start": "t", "max_overlap": "d", "force": "m d / t^2",
              "stress": "m / (d t^2)", "study_force": "m d / t^2", "phi": "1", "n_independent": "1",
@@ -212,7 +211,7 @@ def with_stress(table: pd.DataFrame, plate_area: float) -> pd.DataFrame:
     """`table` with the shear stress F / (lx ly) and the study's force at that stress beside F."""
     at = table.columns.get_loc("force") + 1
     table.insert(at, "stress", table.force / plate_area)
-    table.insert(at + 1, "study_force", table.force / plate_area * STUDY_PLATE_AREA)
+    table.insert(at + 1, "study_force", study_force(table.force, plate_area))
     return table
 
 
