@@ -10,7 +10,8 @@ on since draw.py ran gives the same row.
 Per run: v's relative slope (per 1000 t) by least squares over means of 50 t blocks (blocks
 much longer than v's correlation time, so their scatter gives the slope's error), and the
 stationarity test's drift between halves (runs.csv). Pooled: the slopes' mean with the error
-of their scatter (walls differ), and a sign test of the drifts (a stationary flow's drift is
+of their scatter (walls differ), their mean weighted by their own errors (the long runs'
+slopes count most) with its chi2, and a sign test of the drifts (a stationary flow's drift is
 as often negative as positive). Beside them, the pipeline's stationarity test (CONFIG's
 criteria) run again on the series from T_FROM on only: its eta, whether it passes, and how
 far its eta lies from the pipeline's (whose window starts where the equilibration test puts
@@ -110,13 +111,19 @@ def main(config, runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out
     table["eta_late_shift"] = table.eta_late / table.eta - 1
     table.round(5).to_csv(out, index=False)
     mean, err = table.slope_per_1000t.mean(), table.slope_per_1000t.std(ddof=1) / np.sqrt(len(table))
+    # weighted by each slope's own error, the long runs count most; chi2 says whether the
+    # walls' slopes differ by more than those errors
+    w = table.slope_err.to_numpy() ** -2.0
+    w_mean, w_err = float(np.sum(w * table.slope_per_1000t) / w.sum()), float(w.sum() ** -0.5)
+    chi2 = float(np.sum(w * (table.slope_per_1000t - w_mean) ** 2))
     positive = int((table.drift_se > 0).sum())
     sign_p = stats.binomtest(positive, len(table), 0.5, alternative="greater").pvalue
     shown = ["phi", "seed", "t_end", "slope_per_1000t", "slope_err", "drift_se", "stationary", "window_start",
              "eta", "eta_late", "eta_late_sem", "late_drift_se", "eta_late_shift"]
     print(table[shown].round(4).to_string(index=False))
     print(f"{len(table)} runs: v's relative slope over t >= {t_from:g}: {mean * 100:+.2f} % per 1000 t "
-          f"± {err * 100:.2f} (mean and scatter); drifts positive in {positive} of {len(table)} "
+          f"± {err * 100:.2f} (mean and scatter), {w_mean * 100:+.2f} ± {w_err * 100:.2f} weighted by their errors "
+          f"(chi2 {chi2:.1f} on {len(table) - 1} dof); drifts positive in {positive} of {len(table)} "
           f"(sign test, one-sided: p = {sign_p:.3f})")
     late_ok = table.late_transient_reason.fillna("") == ""
     print(f"window from t = {t_from:g}: {int(late_ok.sum())} of {len(table)} pass the stationarity test "
