@@ -144,6 +144,15 @@ def test_creep_gives_back_a_known_slope_and_its_error():
     assert steep > slope + 5 * err
 
 
+def test_creep_weighted_mean_weighs_by_the_errors():
+    """creep.py's pooled slope: 0.01 ± 0.001 and 0.03 ± 0.002 give (0.01 * 4 + 0.03) / 5 =
+    0.014 ± 0.001 / sqrt(1.25), chi2 = (0.004 / 0.001)^2 + (0.016 / 0.002)^2 = 80."""
+    weighted_mean = report_tool("creep").weighted_mean
+    mean, err, chi2 = weighted_mean(pd.Series([0.01, 0.03]), pd.Series([0.001, 0.002]))
+    assert mean == pytest.approx(0.014) and err == pytest.approx(0.001 / np.sqrt(1.25))
+    assert chi2 == pytest.approx(80.0)
+
+
 def test_creep_late_window_tests_only_the_series_after_t_from():
     """creep.py's late window: v rising by 20 % over t < 300 and flat after it passes the
     stationarity test from t = 300 with the flat part's mean; one still rising by 3 % per

@@ -8,8 +8,9 @@ on since draw.py ran gives the same row.
     # e.g. config/reproduction.yaml reports/reproduction/mid-h0.35/runs.csv /work 100000 0.619 0.627 300 450 creep.csv
 
 Per run: v's relative slope (per 1000 t) by least squares over means of 50 t blocks (blocks
-much longer than v's correlation time, so their scatter gives the slope's error), and the
-stationarity test's drift between halves (runs.csv). Pooled: the slopes' mean with the error
+much longer than v's correlation time, so their scatter gives the slope's error), the same
+slope of psi6, of the k_z-scan peak and of the contact number (does the structure drift with
+v?), and the stationarity test's drift between halves (runs.csv). Pooled: the slopes' mean with the error
 of their scatter (walls differ), their mean weighted by their own errors (the long runs'
 slopes count most) with its chi2, and a sign test of the drifts (a stationary flow's drift is
 as often negative as positive). Beside them, the pipeline's stationarity test (CONFIG's
@@ -35,6 +36,7 @@ from engine.analysis.stationarity import Criteria
 from engine.simulation import write_run_from_checkpoint
 
 BLOCK = 50.0
+STRUCTURE = ("psi6", "S_peak", "contact_number")     # does the structure drift with v?
 
 
 def run_file(root: str, path: str, scratch: str) -> str:
@@ -52,13 +54,21 @@ def run_file(root: str, path: str, scratch: str) -> str:
 
 
 def creep(time: np.ndarray, v: np.ndarray, t_from: float) -> tuple[float, float]:
-    """v's slope over t >= t_from relative to its mean, per 1000 t, and its standard error."""
+    """A series' slope over t >= t_from relative to its mean, per 1000 t, and its standard error."""
     edges = np.arange(t_from, time[-1] + 1e-9, BLOCK)
     mids = (edges[:-1] + edges[1:]) / 2
     means = np.array([v[(time >= a) & (time < a + BLOCK)].mean() for a in edges[:-1]])
     fit = stats.linregress(mids, means)
     scale = 1000.0 / means.mean()
     return fit.slope * scale, fit.stderr * scale
+
+
+def weighted_mean(slopes: pd.Series, errors: pd.Series) -> tuple[float, float, float]:
+    """The slopes' mean weighted by their own errors (the long runs count most), its error,
+    and chi2 about it (whether the walls' slopes differ by more than those errors)."""
+    w = errors.to_numpy(float) ** -2.0
+    mean = float(np.sum(w * slopes.to_numpy(float)) / w.sum())
+    return mean, float(w.sum() ** -0.5), float(np.sum(w * (slopes.to_numpy(float) - mean) ** 2))
 
 
 def late_window(time: np.ndarray, v: np.ndarray, t_from: float, criteria: Criteria) -> dict:
@@ -100,22 +110,21 @@ def main(config, runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out
             with xr.open_dataset(run_file(root, r.path, scratch)) as ds:
                 kept = ds.time.values <= r.t_end + 1e-9
                 time, v = ds.time.values[kept], ds.v_shear.values[kept]
+                structure = {name: creep(time, ds[name].values[kept], t_from) for name in STRUCTURE}
             slope, err = creep(time, v, t_from)
             late = late_window(time, v, t_from, criteria)
             eta_late, eta_late_sem = viscosity(r.study_force, late["v_late"], late["v_late_sem"])
             rows.append({"phi": r.phi, "study_force": force, "seed": r.seed, "t_end": r.t_end,
                          "v_mean": r.v_shear_mean, "slope_per_1000t": slope, "slope_err": err, "drift_se": r.drift,
                          "stationary": r.stationary, "window_start": r.window_start, "eta": r.eta,
-                         **late, "eta_late": eta_late, "eta_late_sem": eta_late_sem})
+                         **late, "eta_late": eta_late, "eta_late_sem": eta_late_sem,
+                         **{f"{name}_slope": sl for name, (sl, _) in structure.items()},
+                         **{f"{name}_slope_err": e for name, (_, e) in structure.items()}})
     table = pd.DataFrame(rows)
     table["eta_late_shift"] = table.eta_late / table.eta - 1
     table.round(5).to_csv(out, index=False)
     mean, err = table.slope_per_1000t.mean(), table.slope_per_1000t.std(ddof=1) / np.sqrt(len(table))
-    # weighted by each slope's own error, the long runs count most; chi2 says whether the
-    # walls' slopes differ by more than those errors
-    w = table.slope_err.to_numpy() ** -2.0
-    w_mean, w_err = float(np.sum(w * table.slope_per_1000t) / w.sum()), float(w.sum() ** -0.5)
-    chi2 = float(np.sum(w * (table.slope_per_1000t - w_mean) ** 2))
+    w_mean, w_err, chi2 = weighted_mean(table.slope_per_1000t, table.slope_err)
     positive = int((table.drift_se > 0).sum())
     sign_p = stats.binomtest(positive, len(table), 0.5, alternative="greater").pvalue
     shown = ["phi", "seed", "t_end", "slope_per_1000t", "slope_err", "drift_se", "stationary", "window_start",
@@ -125,6 +134,11 @@ def main(config, runs_csv, root, force, phi_min, phi_max, t_from, min_t_end, out
           f"± {err * 100:.2f} (mean and scatter), {w_mean * 100:+.2f} ± {w_err * 100:.2f} weighted by their errors "
           f"(chi2 {chi2:.1f} on {len(table) - 1} dof); drifts positive in {positive} of {len(table)} "
           f"(sign test, one-sided: p = {sign_p:.3f})")
+    for name in STRUCTURE:
+        sl, e, c2 = weighted_mean(table[f"{name}_slope"], table[f"{name}_slope_err"])
+        print(f"{name}'s relative slope over t >= {t_from:g}: {sl * 100:+.2f} ± {e * 100:.2f} % per 1000 t weighted "
+              f"(chi2 {c2:.1f} on {len(table) - 1} dof), positive in {int((table[f'{name}_slope'] > 0).sum())} "
+              f"of {len(table)}")
     late_ok = table.late_transient_reason.fillna("") == ""
     print(f"window from t = {t_from:g}: {int(late_ok.sum())} of {len(table)} pass the stationarity test "
           f"(the pipeline's windows: {int(table.stationary.sum())}); eta from it lies "
