@@ -11,6 +11,7 @@ from engine.analysis.fits import (arrest_band, fit_all, fit_bagnold, fit_bagnold
                                   shift_predictions)
 from engine.analysis.merge import flow_table, merge_runs
 from engine.analysis.regimes import Thresholds
+from conftest import report_tool
 from test_merge import _fake_run
 
 
@@ -293,6 +294,38 @@ def test_a_seed_never_fitted_is_predicted_from_a_shift_given_for_its_walls(tmp_p
     unsure = shift_predictions(fit, runs[third], {3: (0.0045, 0.001)}).iloc[0]
     assert unsure.eta_predicted == exact.eta_predicted
     assert unsure.log_eta_err ** 2 == pytest.approx(exact.log_eta_err ** 2 + (fit["b"] * 0.001 / exact.gap) ** 2)
+
+
+def test_which_walls_order_is_asked_of_each_runs_gap_to_its_own_phi_c(tmp_path, capsys):
+    """reports/reproduction/predict_ordering.py walls: seeds 1 and 2 fitted (walls -0.003 and
+    0, so +-0.0015 about their mean and phi_c(4e4) 0.6185); seeds 3 and 4 ordered, so never
+    fitted, and take their shifts from WALLS.csv: seed 3 its plates' prediction, seed 4 the
+    shift fitted there, not its prediction. Each disordered start of the band gets its gap to
+    its own phi_c, the window marks those inside it, and a seed with no shift anywhere stops
+    the tool."""
+    grid = {(seed, phi, f): d for seed, d in {1: -0.003, 2: 0.0}.items()
+            for phi in (0.57, 0.58, 0.59, 0.60) for f in (1e4, 4e4)}
+    runs, _ = _shifted_grid(tmp_path, grid)
+    cell = runs[(runs.study_force == 4e4) & (runs.phi == 0.60) & (runs.seed == 1)]
+    ordered = dict(regime="ordered", t_transition=80.0, stationary=False)
+    runs = pd.concat([runs, cell.assign(seed=3, **ordered), cell.assign(seed=4, **ordered)], ignore_index=True)
+    runs.to_csv(tmp_path / "runs.csv", index=False)
+    pd.DataFrame(dict(seed=[3, 4], d_seed=[np.nan, 0.001], d_predicted=[0.0045, 0.009],
+                      d_predicted_err=[0.001, 0.001])).to_csv(tmp_path / "walls.csv", index=False)
+    (tmp_path / "config.yaml").write_text("fits: {phi_min: 0.5, phi_max: 0.7}\n")
+    tool = report_tool("predict_ordering")
+    args = [str(tmp_path / f) for f in ("config.yaml", "runs.csv", "walls.csv")] + [4e4, 0.595, 0.605]
+    table = tool.walls(*args, 0.021, 0.03).set_index("seed")
+    want = {1: 0.6185 - 0.0015, 2: 0.6185 + 0.0015, 3: 0.6185 + 0.0045, 4: 0.6185 + 0.001}
+    for seed, own in want.items():
+        assert table.loc[seed, "gap"] == pytest.approx(own - 0.60, abs=3e-4)
+    assert table.in_window.to_dict() == {1: False, 2: False, 3: True, 4: False}
+    out = capsys.readouterr().out
+    assert "inside the window 0.021-0.03: 1 of 1 runs ordered" in out
+    assert "outside the window 0.021-0.03: 1 of 3 runs ordered" in out and "2 orderings" in out
+    runs.assign(seed=runs.seed.replace(4, 5)).to_csv(tmp_path / "runs.csv", index=False)
+    with pytest.raises(SystemExit, match=r"no shift for the seeds \[5\]"):
+        tool.walls(*args)
 
 
 def test_a_seed_shift_prediction_error_covers_the_runs_scatter(tmp_path):

@@ -1,13 +1,14 @@
 """The ordering rate of a cell's disordered starts: exact Poisson intervals, each run watched
 until it orders, arrests or ends, the rate of exponential waiting times given back, the count
-of unequal chances, the hazard's shape, and reports/reproduction/predict_ordering.py."""
+of unequal chances, the hazard's shape, the risk-set test of what picks the runs that order,
+and reports/reproduction/predict_ordering.py."""
 import numpy as np
 import pandas as pd
 import pytest
 
 from conftest import report_tool
 from engine.analysis.ordering import (count_distribution, hazard_shape, ordered_within, ordering_rates,
-                                     poisson_rate_interval, watched_until)
+                                     poisson_rate_interval, risk_set_test, watched_until)
 
 
 def test_the_poisson_interval_is_garwoods():
@@ -91,6 +92,43 @@ def test_a_rate_that_falls_holds_or_rises_with_time_is_told_by_its_hazard_shape(
     else:
         assert rejected / 200 >= 0.5
     assert np.isnan(hazard_shape([100.0, 300.0], [True, False])["beta"])     # one ordering: no shape
+
+
+def test_the_risk_set_score_of_a_small_case_is_the_hand_computed_one():
+    """Three runs, the first orders at t = 1 with all three at risk: score 1 - 1/3, variance
+    2/9, and a null draw is as extreme only when it draws the run that did (1 in 3). The
+    second ordering, at t = 2, has two runs of covariate 0 at risk: it adds nothing."""
+    one = risk_set_test([1.0, 2.0, 3.0], [True, False, False], [1.0, 0.0, 0.0], n_draws=100_000)
+    assert one["score"] == pytest.approx(2 / 3) and one["z"] == pytest.approx(np.sqrt(2))
+    assert one["p"] == pytest.approx(1 / 3, abs=0.005)
+    two = risk_set_test([1.0, 2.0, 3.0], [True, True, False], [1.0, 0.0, 0.0], n_draws=100_000)
+    assert two["n_ordered"] == 2 and two["score"] == pytest.approx(2 / 3) and two["p"] == pytest.approx(one["p"])
+    assert np.isnan(risk_set_test([1.0, 2.0], [False, False], [0.0, 1.0])["p"])
+
+
+@pytest.mark.parametrize("ratio", [1.0, 4.0])
+def test_the_risk_set_test_is_not_fooled_by_a_falling_rate_over_unequal_watches(ratio):
+    """Two groups of runs with the same falling hazard (Weibull shape 0.5), one watched to
+    t = 300, the other to 3000: orderings per t watched differ by a factor ~3 between them
+    (the short watches see only the early, fast part), yet the risk-set test rejects the
+    null in about 5 % of trials, as it should; with the long-watched group's hazard 4 times
+    higher it rejects in most."""
+    rng = np.random.default_rng(5)
+    rejected, naive_ratios = 0, []
+    group = np.repeat([0.0, 1.0], 30)
+    end = np.where(group == 1, 3000.0, 300.0)
+    for _ in range(200):
+        lam = 1e-3 ** 0.5 * np.where(group == 1, ratio, 1.0)
+        wait = (rng.exponential(1.0, 60) / lam) ** 2.0
+        watched, ordered = np.minimum(wait, end), wait < end
+        rejected += risk_set_test(watched, ordered, group, n_draws=20_000, seed=1)["p"] < 0.05
+        rate = [ordered[group == g].sum() / watched[group == g].sum() for g in (0, 1)]
+        naive_ratios.append(rate[0] / rate[1])
+    if ratio == 1.0:
+        assert np.median(naive_ratios) > 2.0
+        assert rejected / 200 <= 0.10
+    else:
+        assert rejected / 200 >= 0.5
 
 
 def test_ordering_predicted_from_one_rate_is_checked_over_the_time_each_run_was_watched(tmp_path, capsys):

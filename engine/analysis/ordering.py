@@ -11,6 +11,8 @@ induction time) or falls with time, which few events tell apart only loosely.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pandas as pd
 from scipy.optimize import brentq, minimize_scalar
@@ -72,6 +74,33 @@ def hazard_shape(watched, ordered, level: float = LEVEL) -> dict:
 
     return dict(n_ordered=n, beta=beta, beta_low=limit(0.02), beta_high=limit(20.0),
                 p_constant=float(chi2.sf(2 * max(top - loglike(1.0), 0.0), 1)))
+
+
+def risk_set_test(watched, ordered, covariate, n_draws: int = 200_000, seed: int = 0) -> dict:
+    """Does a covariate of the runs pick the ones that order, whatever the rate does with time?
+    At each ordering the runs at risk are those watched disordered at least that long (the one
+    that ordered among them). If every run has the same hazard, of any shape in time, the run
+    that orders is equally likely to be any run at risk (the null of Cox's partial likelihood
+    and the log-rank test): comparing runs over the same stretch of time, not rates over
+    unequal watches, keeps a rate that falls with time from posing as a difference between
+    runs watched for different lengths. Score: the covariate of the run that ordered minus its
+    risk set's mean, summed over the orderings; z = score / its null sd; p (two-sided) from
+    n_draws draws of the null, each ordering's run drawn from its own risk set (seeded: the
+    same p every time)."""
+    t = np.asarray(watched, float)
+    x = np.asarray(covariate, float)
+    events = np.flatnonzero(np.asarray(ordered, bool))
+    rng = np.random.default_rng(seed)
+    score, variance, null = 0.0, 0.0, np.zeros(n_draws)
+    for i in events:
+        at_risk = x[t >= t[i]]
+        score += x[i] - at_risk.mean()
+        variance += at_risk.var()
+        null += rng.choice(at_risk, n_draws) - at_risk.mean()
+    tolerance = 1e-12 * max(1.0, abs(score))       # the observed score itself counts as extreme
+    p = float(np.mean(np.abs(null) >= abs(score) - tolerance)) if len(events) else math.nan
+    z = score / math.sqrt(variance) if variance > 0 else math.nan
+    return dict(n_ordered=len(events), score=float(score), z=float(z), p=p)
 
 
 def watched_until(runs: pd.DataFrame) -> np.ndarray:

@@ -4,10 +4,17 @@ over the time watched, pooled over the band's cells) and how it changes with tim
 hazard's shape), and for each run of the band still flowing disordered the chance that it
 orders before it is taken on to T_TO, at that constant rate. `check`: the runs taken on, set
 beside those chances: which ordered in the time each was watched, and how likely that count
-is if the rate held (the Poisson binomial law of a sum of unequal chances).
+is if the rate held (the Poisson binomial law of a sum of unequal chances). `walls`: do a
+run's walls pick whether it orders? Each disordered start of the band gets the gap to its
+walls' own phi_c (the seed-shift fit of RUNS.csv over CONFIG's fit window; a seed the fit has
+no shift for takes WALLS.csv's, fitted there or else predicted from its plates, walls.py), and
+the risk-set test (engine.analysis.ordering.risk_set_test, whatever the rate does with time)
+asks whether the gap, and whether lying in the window LOW-HIGH of it (by default 0.006-0.010,
+the window of the eighteenth session's predictions_ordering.csv), picks the runs that order.
 
     python reports/reproduction/predict_ordering.py predict RUNS.csv FORCE PHI_MIN PHI_MAX T_TO OUT.csv
     python reports/reproduction/predict_ordering.py check PREDICTIONS.csv LATER_RUNS.csv [OUT.csv]
+    python reports/reproduction/predict_ordering.py walls CONFIG RUNS.csv WALLS.csv FORCE PHI_MIN PHI_MAX [LOW HIGH]
 
 Commit the predictions before the runs go on. A run checked before it reaches T_TO counts
 for the time it reached: its chance is taken over the part watched, so a campaign can be
@@ -17,9 +24,11 @@ import sys
 
 import numpy as np
 import pandas as pd
+import yaml
 
+from engine.analysis.fits import fit_divergence_shifted, shift_predictions
 from engine.analysis.ordering import (count_distribution, disordered_starts, hazard_shape, ordered_within,
-                                     poisson_rate_interval)
+                                     poisson_rate_interval, risk_set_test)
 from engine.analysis.regimes import DISORDERED, JAMMED, ORDERED
 
 KEY = ["phi", "study_force", "seed"]
@@ -74,6 +83,36 @@ def check(predictions_csv: str, later_csv: str, out: str | None = None) -> pd.Da
     return table
 
 
+def walls(config: str, runs_csv: str, walls_csv: str, force: float, phi_min: float, phi_max: float,
+          low: float = 0.006, high: float = 0.010) -> pd.DataFrame:
+    runs = pd.read_csv(runs_csv)
+    fit_window = yaml.safe_load(open(config))["fits"]
+    fit = fit_divergence_shifted(runs, fit_window["phi_min"], fit_window["phi_max"])
+    if fit["status"] != "ok":
+        raise SystemExit(f"{runs_csv} gives no seed-shift fit: {fit['status']}")
+    fitted = {s["seed"] for s in fit["shifts"]}
+    other = {int(w.seed): (w.d_seed if np.isfinite(w.d_seed) else w.d_predicted, w.d_predicted_err)
+             for w in pd.read_csv(walls_csv).itertuples() if int(w.seed) not in fitted}
+    starts = disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
+    gaps = shift_predictions(fit, starts, other)[KEY + ["gap"]]
+    table = starts[KEY + ["regime", "watched"]].merge(gaps, on=KEY, how="left", validate="one_to_one")
+    if table.gap.isna().any():
+        raise SystemExit(f"no shift for the seeds {sorted(set(table.seed[table.gap.isna()]))}: "
+                         f"neither the fit nor {walls_csv} has them")
+    table["in_window"] = table.gap.between(low, high)
+    ordered = (table.regime == ORDERED).to_numpy()
+    with pd.option_context("display.width", 200):
+        print(table.sort_values("gap").round(5).to_string(index=False))
+    for inside, part in table.groupby("in_window"):
+        print(f"{'inside' if inside else 'outside'} the window {low:g}-{high:g}: {int((part.regime == ORDERED).sum())} "
+              f"of {len(part)} runs ordered in {part.watched.sum():g} t watched")
+    for name, covariate in [("the gap to the walls' own phi_c", table.gap), (f"the window {low:g}-{high:g}", table.in_window)]:
+        test = risk_set_test(table.watched, ordered, covariate)
+        print(f"risk-set test of {name}: {test['n_ordered']} orderings, score {test['score']:+.4g}, "
+              f"z = {test['z']:+.2f}, p = {test['p']:.3g}")
+    return table
+
+
 def _print_expectation(p: np.ndarray, whom: str, observed: int | None = None) -> None:
     pmf = count_distribution(p)
     line = f"expected orderings {whom}: {p.sum():.2f} (none: p = {pmf[0]:.3g})"
@@ -89,5 +128,7 @@ if __name__ == "__main__":
         predict(args[1], float(args[2]), float(args[3]), float(args[4]), float(args[5]), args[6])
     elif args[:1] == ["check"] and len(args) in (3, 4):
         check(*args[1:])
+    elif args[:1] == ["walls"] and len(args) in (7, 9):
+        walls(*args[1:4], *map(float, args[4:]))
     else:
         sys.exit(__doc__)
