@@ -73,13 +73,14 @@ def test_the_stage_overlays_set_a_campaign_runs_t_max_and_snapshots(workdir):
     t = 100 and keeps the snapshots up to there, not the campaign's t_max and its snapshots;
     config/long_stage_t300.yaml, long_stage_t1000.yaml and long_stage_t2000.yaml take it on to
     t = 300, 1000 and 2000 with a snapshot there, long_stage_t1000_after_t300.yaml from 300
-    to 1000 keeping the snapshot at 300, and long_stage_t2000_after_t300.yaml on to 2000
-    keeping those at 300 and 1000."""
+    to 1000 keeping the snapshot at 300, long_stage_t2000_after_t300.yaml on to 2000
+    keeping those at 300 and 1000, and long_stage_t3000_after_t300.yaml on to 3000 keeping
+    those at 300, 1000 and 2000."""
     target = "results/runs/ordered/phi0.614_F40000_seed2.nc"
     plans = {}
     overlays = ("config/first_stage_t100.yaml", "config/long_stage_t300.yaml", "config/long_stage_t1000.yaml",
                 "config/long_stage_t2000.yaml", "config/long_stage_t1000_after_t300.yaml",
-                "config/long_stage_t2000_after_t300.yaml")
+                "config/long_stage_t2000_after_t300.yaml", "config/long_stage_t3000_after_t300.yaml")
     for overlay in ("", *overlays):
         r = _smk(workdir, target, "-n", "-p", "--configfile", "config/reproduction.yaml", *overlay.split())
         assert r.returncode == 0, r.stderr
@@ -91,7 +92,9 @@ def test_the_stage_overlays_set_a_campaign_runs_t_max_and_snapshots(workdir):
                      "config/long_stage_t1000.yaml": [("1000", ["0", "100", "200", "1000"])],
                      "config/long_stage_t2000.yaml": [("2000", ["0", "100", "200", "1000", "2000"])],
                      "config/long_stage_t1000_after_t300.yaml": [("1000", ["0", "100", "200", "300", "1000"])],
-                     "config/long_stage_t2000_after_t300.yaml": [("2000", ["0", "100", "200", "300", "1000", "2000"])]}
+                     "config/long_stage_t2000_after_t300.yaml": [("2000", ["0", "100", "200", "300", "1000", "2000"])],
+                     "config/long_stage_t3000_after_t300.yaml": [("3000", ["0", "100", "200", "300", "1000", "2000",
+                                                                           "3000"])]}
 
 
 def test_the_config_schema_knows_every_named_reading():
