@@ -163,7 +163,19 @@ def test_ordering_predicted_from_one_rate_is_checked_over_the_time_each_run_was_
     p = 1 - np.exp(-rate * np.array([700.0, 100.0, 350.0]))
     np.testing.assert_allclose(checked.p_watched, p)
     pmf = count_distribution(p)
-    assert f"P(N >= 1) = {pmf[1:].sum():.3g}" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert f"P(N >= 1) = {pmf[1:].sum():.3g}" in out
+    # the run that ordered, stopped at 1000 = T_TO here, counts the same over its whole window;
+    # one stopped at 600, after its jump at 500, counts over its 700 t all the same
+    np.testing.assert_allclose(checked.p_window, p)
+    later.loc[(later.phi == 0.619) & (later.seed == 2) & (later.study_force == 1e5), "t_end"] = 600.0
+    later.to_csv(tmp_path / "later.csv", index=False)
+    checked = tool.check(str(tmp_path / "p.csv"), str(tmp_path / "later.csv"))
+    assert checked.watched_to.tolist() == [600.0, 400.0, 650.0]
+    np.testing.assert_allclose(checked.p_watched, 1 - np.exp(-rate * np.array([300.0, 100.0, 350.0])))
+    np.testing.assert_allclose(checked.p_window, p)
+    assert (f"with each run that ordered counted over its whole window: {p.sum():.2f} (none: p = {pmf[0]:.3g}); "
+            f"1 came" in capsys.readouterr().out)
 
 
 def test_creep_gives_back_a_known_slope_and_its_error():

@@ -4,13 +4,16 @@ over the time watched, pooled over the band's cells) and how it changes with tim
 hazard's shape), and for each run of the band still flowing disordered the chance that it
 orders before it is taken on to T_TO, at that constant rate. `check`: the runs taken on, set
 beside those chances: which ordered in the time each was watched, and how likely that count
-is if the rate held (the Poisson binomial law of a sum of unequal chances). `walls`: do a
-run's walls pick whether it orders? Each disordered start of the band gets the gap to its
-walls' own phi_c (the seed-shift fit of RUNS.csv over CONFIG's fit window; a seed the fit has
-no shift for takes WALLS.csv's, fitted there or else predicted from its plates, walls.py), and
-the risk-set test (engine.analysis.ordering.risk_set_test, whatever the rate does with time)
-asks whether the gap, and whether lying in the window LOW-HIGH of it (by default 0.006-0.010,
-the window of the eighteenth session's predictions_ordering.csv), picks the runs that order.
+is if the rate held (the Poisson binomial law of a sum of unequal chances); a run that ordered
+is counted both to where it was stopped and over its whole window (as it would stand at T_TO:
+the end test; read part way, with other runs short of T_TO, that second count's P runs low).
+`walls`: do a run's walls pick whether it orders? Each disordered start of the band gets the
+gap to its walls' own phi_c (the seed-shift fit of RUNS.csv over CONFIG's fit window; a seed
+the fit has no shift for takes WALLS.csv's, fitted there or else predicted from its plates,
+walls.py), and the risk-set test (engine.analysis.ordering.risk_set_test, whatever the rate
+does with time) asks whether the gap, and whether lying in the window LOW-HIGH of it (by
+default 0.006-0.010, the window of the eighteenth session's predictions_ordering.csv), picks
+the runs that order.
 
     python reports/reproduction/predict_ordering.py predict RUNS.csv FORCE PHI_MIN PHI_MAX T_TO OUT.csv
     python reports/reproduction/predict_ordering.py check PREDICTIONS.csv LATER_RUNS.csv [OUT.csv]
@@ -73,8 +76,12 @@ def check(predictions_csv: str, later_csv: str, out: str | None = None) -> pd.Da
     table["ordered"] = ((table.regime == ORDERED) & (table.t_transition > table.t_from)
                         & (table.t_transition <= table.watched_to))
     table["p_watched"] = ordered_within(table.rate, (table.watched_to - table.t_from).clip(lower=0))
+    # a run that ordered is ordered at t_to too, however soon it was stopped after its jump:
+    # over its whole window it counts as the prediction's p_order did (the stage's end test)
+    table["p_window"] = np.where(table.ordered, ordered_within(table.rate, table.t_to - table.t_from), table.p_watched)
     n = int(table.ordered.sum())
     _print_expectation(table.p_watched.to_numpy(), f"of the {len(table)} runs, as far as they were watched", n)
+    _print_expectation(table.p_window.to_numpy(), "with each run that ordered counted over its whole window", n)
     with pd.option_context("display.width", 200):
         print(table[KEY + ["t_from", "watched_to", "regime", "t_transition", "p_watched", "ordered"]]
               .round(4).to_string(index=False))
