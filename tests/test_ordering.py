@@ -109,7 +109,7 @@ def test_the_risk_set_score_of_a_small_case_is_the_hand_computed_one():
 @pytest.mark.parametrize("ratio", [1.0, 4.0])
 def test_the_risk_set_test_is_not_fooled_by_a_falling_rate_over_unequal_watches(ratio):
     """Two groups of runs with the same falling hazard (Weibull shape 0.5), one watched to
-    t = 300, the other to 3000: orderings per t watched differ by a factor ~3 between them
+    t = 300, the other to 3000: orderings per t watched differ by a factor ~2.5 between them
     (the short watches see only the early, fast part), yet the risk-set test rejects the
     null in about 5 % of trials, as it should; with the long-watched group's hazard 4 times
     higher it rejects in most."""

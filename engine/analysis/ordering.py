@@ -7,7 +7,9 @@ total watched time T give k = n / T at the likelihood's maximum, whatever the ru
 and the exact (Garwood) interval of a Poisson count bounds it. Then 1 - exp(-k t) of the
 cell's runs order by t: what runs as long as the study's (t = 8000) would show. The constant
 rate is an assumption, not a finding: hazard_shape tests it against a rate that rises (an
-induction time) or falls with time, which few events tell apart only loosely.
+induction time) or falls with time, which few events tell apart only loosely; and
+risk_set_test asks whether some property of the runs (their walls' room) picks the ones that
+order, whatever the rate does with time.
 """
 from __future__ import annotations
 
