@@ -155,6 +155,26 @@ def summarise_run(path: str, cell: dict, th: Thresholds, criteria: Criteria = Cr
     return s, ds[list(SERIES_KEPT)]
 
 
+def _series_grid(series: list[tuple[tuple, xr.Dataset]], scalars: xr.Dataset) -> xr.Dataset:
+    """The runs' time series on one grid (start, phi, force, seed, time over the union of the
+    runs' times), NaN where a run has no sample, filled run by run: one array per series for
+    the whole campaign, where aligning every run's dataset to the whole grid (xr.merge's outer
+    join) held one per run, and ran out of memory on a campaign's 200 runs to t = 2600."""
+    cells = [scalars.indexes[d] for d in ("start", "phi", "force", "seed")]
+    time = np.unique(np.concatenate([ts.time.values for _, ts in series]))
+    first = series[0][1]
+    grid = {name: np.full([len(c) for c in cells] + [len(time)], np.nan) for name in first.data_vars}
+    for key, ts in series:
+        at = tuple(c.get_loc(k) for c, k in zip(cells, key))
+        where = np.searchsorted(time, ts.time.values)
+        for name, values in grid.items():
+            values[at + (where,)] = ts[name].values
+    coords = {d: scalars[d] for d in ("start", "phi", "force", "seed")}
+    coords["time"] = xr.Variable("time", time, first.time.attrs)
+    return xr.Dataset({name: (("start", "phi", "force", "seed", "time"), values, first[name].attrs)
+                       for name, values in grid.items()}, coords=coords)
+
+
 def merge_runs(cells: list[dict], paths: list[str], th: Thresholds, criteria: Criteria = Criteria(),
                plate_area: float = STUDY_PLATE_AREA) -> tuple[xr.Dataset, pd.DataFrame, pd.DataFrame]:
     """(runs dataset over start, phi, force, seed[, time]; per-run table; per-cell table).
@@ -168,7 +188,7 @@ def merge_runs(cells: list[dict], paths: list[str], th: Thresholds, criteria: Cr
         s, ts = summarise_run(path, cell, th, criteria, plate_area, ds=ds, load_error=why)
         summaries.append(s)
         if ts is not None:
-            series.append(ts.expand_dims(start=[s.start], phi=[s.phi], force=[s.force], seed=[s.seed]))
+            series.append(((s.start, s.phi, s.force, s.seed), ts))
     runs = run_table(summaries, plate_area)
     idx = ["start", "phi", "force", "seed"]
     scalars = (runs.set_index(idx).drop(columns=["path", "message", "status", "regime", "transient_reason",
@@ -177,7 +197,7 @@ def merge_runs(cells: list[dict], paths: list[str], th: Thresholds, criteria: Cr
     scalars["regime_code"] = runs.set_index(idx)["regime"].map(REGIME_CODES).fillna(FAILED_CODE).astype(int).to_xarray()
     scalars["regime_code"].attrs = {"flag_values": np.array([FAILED_CODE, *REGIME_CODES.values()]),
                                     "flag_meanings": "failed " + " ".join(REGIMES)}
-    ds = xr.merge([scalars, *series], join="outer", compat="no_conflicts") if series else scalars
+    ds = xr.merge([scalars, _series_grid(series, scalars)]) if series else scalars
     ds = ds.assign_coords(stress=("force", ds.force.values / plate_area),
                           study_force=("force", study_force(ds.force.values, plate_area)))
     units = {"eta": "m / (d t)", "eta_sem": "m / (d t)", "v_shear_mean": "d / t", "v_shear_sem": "d / t",
