@@ -8,7 +8,7 @@ import pytest
 
 from conftest import report_tool
 from engine.analysis.ordering import (count_distribution, hazard_shape, ordered_within, ordering_rates,
-                                     poisson_rate_interval, risk_set_test, watched_until)
+                                     poisson_rate_interval, risk_set_test, split_test, watched_until)
 
 
 def test_the_poisson_interval_is_garwoods():
@@ -129,6 +129,42 @@ def test_the_risk_set_test_is_not_fooled_by_a_falling_rate_over_unequal_watches(
         assert rejected / 200 <= 0.10
     else:
         assert rejected / 200 >= 0.5
+
+
+def test_the_split_of_a_small_case_is_the_hand_computed_one(tmp_path, capsys):
+    """Runs watched 100 (ordered), 500 (ordered) and 1000, split at 300: 100 + 300 + 300 = 700 t
+    before, 200 + 700 = 900 after, one ordering each side; at one rate an ordering falls after
+    with chance 9/16, so at most one of two after: 1 - (9/16)^2. predict_ordering.py split
+    gives the same from a runs table, the band's runs only."""
+    test = split_test([100.0, 500.0, 1000.0], [True, True, False], 300.0)
+    assert (test["watched_before"], test["watched_after"], test["n_before"], test["n_after"]) == (700, 900, 1, 1)
+    assert test["rate_after"] == pytest.approx(1 / 900)
+    assert test["rate_after_low"] < 1 / 900 < test["rate_after_high"]
+    assert test["p_fewer_after"] == pytest.approx(1 - (9 / 16) ** 2)
+    assert np.isnan(split_test([100.0, 200.0], [False, False], 300.0)["p_fewer_after"])
+    runs = pd.concat([_runs(["ordered", "ordered", "disordered"], [100.0, 500.0, np.nan], [300.0, 800.0, 1000.0]),
+                      _runs(["ordered"], [50.0], [300.0], force=4e4)])               # another force
+    runs.to_csv(tmp_path / "runs.csv", index=False)
+    assert report_tool("predict_ordering").split(str(tmp_path / "runs.csv"), 1e5, 0.619, 0.624, 300.0) == test
+    assert "p = 0.684" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("beta", [1.0, 0.4])
+def test_the_split_rejects_one_rate_as_often_as_it_should_and_a_falling_one_mostly(beta):
+    """Campaigns of 40 runs watched to t = 3000, split at 300: with a constant rate (about 2.5
+    orderings before and 18 after), so few after is rare (p < 0.05 in about 5 % of trials, at
+    most since the count is discrete); with a rate falling as t^-0.6 (Weibull 0.4) it is the
+    rule."""
+    rng = np.random.default_rng(11)
+    rejected = 0
+    for _ in range(300):
+        wait = (rng.exponential(1.0, 40) / 3e-4 ** beta) ** (1 / beta)     # H(t) = (3e-4 t)^beta
+        watched, ordered = np.minimum(wait, 3000.0), wait < 3000.0
+        rejected += split_test(watched, ordered, 300.0)["p_fewer_after"] < 0.05
+    if beta == 1.0:
+        assert rejected / 300 <= 0.08
+    else:
+        assert rejected / 300 >= 0.5
 
 
 def test_ordering_predicted_from_one_rate_is_checked_over_the_time_each_run_was_watched(tmp_path, capsys):

@@ -9,7 +9,8 @@ cell's runs order by t: what runs as long as the study's (t = 8000) would show. 
 rate is an assumption, not a finding: hazard_shape tests it against a rate that rises (an
 induction time) or falls with time, which few events tell apart only loosely; and
 risk_set_test asks whether some property of the runs (their walls' room) picks the ones that
-order, whatever the rate does with time.
+order, whatever the rate does with time; split_test whether fewer order after a time than
+one rate gives.
 """
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ import math
 import numpy as np
 import pandas as pd
 from scipy.optimize import brentq, minimize_scalar
-from scipy.stats import chi2
+from scipy.stats import binom, chi2
 
 from .regimes import DISORDERED, JAMMED, ORDERED
 
@@ -103,6 +104,25 @@ def risk_set_test(watched, ordered, covariate, n_draws: int = 200_000, seed: int
     p = float(np.mean(np.abs(null) >= abs(score) - tolerance)) if len(events) else math.nan
     z = score / math.sqrt(variance) if variance > 0 else math.nan
     return dict(n_ordered=len(events), score=float(score), z=float(z), p=p)
+
+
+def split_test(watched, ordered, t_split: float, level: float = LEVEL) -> dict:
+    """Did the rate change at t_split? The time watched before and after t_split (each run's
+    min(watched, t_split) and the rest), the orderings in each, the rate after with its exact
+    interval, and p: given the orderings, the chance that at most as many fall after t_split
+    as came there if one constant rate held throughout (each ordering then falls after with
+    chance after / total watched; binomial). Small p: the rate fell after t_split."""
+    t = np.asarray(watched, float)
+    event = np.asarray(ordered, bool)
+    before = float(np.minimum(t, t_split).sum())
+    after = float(t.sum()) - before
+    n = int(event.sum())
+    n_after = int((event & (t > t_split)).sum())
+    low, high = poisson_rate_interval(n_after, after, level) if after > 0 else (math.nan, math.nan)
+    p = float(binom.cdf(n_after, n, after / (before + after))) if n else math.nan
+    return dict(watched_before=before, watched_after=after, n_before=n - n_after, n_after=n_after,
+                rate_after=n_after / after if after > 0 else math.nan, rate_after_low=low,
+                rate_after_high=high, p_fewer_after=p)
 
 
 def watched_until(runs: pd.DataFrame) -> np.ndarray:

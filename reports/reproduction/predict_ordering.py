@@ -13,11 +13,14 @@ the fit has no shift for takes WALLS.csv's, fitted there or else predicted from 
 walls.py), and the risk-set test (engine.analysis.ordering.risk_set_test, whatever the rate
 does with time) asks whether the gap, and whether lying in the window LOW-HIGH of it (by
 default 0.006-0.010, the window of the eighteenth session's predictions_ordering.csv), picks
-the runs that order.
+the runs that order. `split`: did the rate fall after T_SPLIT? The orderings and the time
+watched before and after it, over the band's disordered starts, and the chance of so few
+after if one rate held (engine.analysis.ordering.split_test).
 
     python reports/reproduction/predict_ordering.py predict RUNS.csv FORCE PHI_MIN PHI_MAX T_TO OUT.csv
     python reports/reproduction/predict_ordering.py check PREDICTIONS.csv LATER_RUNS.csv [OUT.csv]
     python reports/reproduction/predict_ordering.py walls CONFIG RUNS.csv WALLS.csv FORCE PHI_MIN PHI_MAX [LOW HIGH]
+    python reports/reproduction/predict_ordering.py split RUNS.csv FORCE PHI_MIN PHI_MAX T_SPLIT
 
 Commit the predictions before the runs go on. A run checked before it reaches T_TO counts
 for the time it reached: its chance is taken over the part watched, so a campaign can be
@@ -31,7 +34,7 @@ import yaml
 
 from engine.analysis.fits import fit_divergence_shifted, shift_predictions
 from engine.analysis.ordering import (count_distribution, disordered_starts, hazard_shape, ordered_within,
-                                     poisson_rate_interval, risk_set_test)
+                                     poisson_rate_interval, risk_set_test, split_test)
 from engine.analysis.regimes import DISORDERED, JAMMED, ORDERED
 
 KEY = ["phi", "study_force", "seed"]
@@ -120,6 +123,17 @@ def walls(config: str, runs_csv: str, walls_csv: str, force: float, phi_min: flo
     return table
 
 
+def split(runs_csv: str, force: float, phi_min: float, phi_max: float, t_split: float) -> dict:
+    runs = pd.read_csv(runs_csv)
+    starts = disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
+    test = split_test(starts.watched, starts.regime == ORDERED, t_split)
+    print(f"before t = {t_split:g}: {test['n_before']} orderings in {test['watched_before']:g} t watched; "
+          f"after: {test['n_after']} in {test['watched_after']:g} t, rate {test['rate_after']:.3g} per t "
+          f"(95 %: {test['rate_after_low']:.2g}-{test['rate_after_high']:.2g})")
+    print(f"so few after t = {t_split:g} at one rate throughout: p = {test['p_fewer_after']:.3g}")
+    return test
+
+
 def _print_expectation(p: np.ndarray, whom: str, observed: int | None = None) -> None:
     pmf = count_distribution(p)
     line = f"expected orderings {whom}: {p.sum():.2f} (none: p = {pmf[0]:.3g})"
@@ -137,5 +151,7 @@ if __name__ == "__main__":
         check(*args[1:])
     elif args[:1] == ["walls"] and len(args) in (7, 9):
         walls(*args[1:4], *map(float, args[4:]))
+    elif args[:1] == ["split"] and len(args) == 6:
+        split(args[1], *map(float, args[2:]))
     else:
         sys.exit(__doc__)
