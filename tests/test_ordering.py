@@ -8,7 +8,8 @@ import pytest
 
 from conftest import report_tool
 from engine.analysis.ordering import (count_distribution, hazard_shape, ordered_within, ordering_rates,
-                                     poisson_rate_interval, risk_set_test, split_test, watched_until)
+                                     poisson_rate_interval, risk_set_test, split_test, watched_until,
+                                     weibull_ordered_within)
 
 
 def test_the_poisson_interval_is_garwoods():
@@ -165,6 +166,24 @@ def test_the_split_rejects_one_rate_as_often_as_it_should_and_a_falling_one_most
         assert rejected / 300 <= 0.08
     else:
         assert rejected / 300 >= 0.5
+
+
+def test_the_weibull_projection_of_a_small_case_is_the_hand_computed_one(tmp_path):
+    """Runs watched 100 (ordered) and 400: at beta = 1, lam = 1/500 and a run orders by 1000
+    with chance 1 - exp(-2); at beta = 1/2, lam = 1 / (10 + 20), and from 100 to 900 the
+    chance is 1 - exp(-(30 - 10) / 30). predict_ordering.py project: the band's fit at its
+    shape, the shape's interval ends and beta = 1."""
+    assert weibull_ordered_within([100.0, 400.0], [True, False], 1.0, 0.0, 1000.0) == pytest.approx(1 - np.exp(-2))
+    assert weibull_ordered_within([100.0, 400.0], [True, False], 0.5, 100.0, 900.0) == pytest.approx(1 - np.exp(-2 / 3))
+    runs = _runs(["ordered", "ordered", "disordered", "disordered"], [100.0, 500.0, np.nan, np.nan],
+                 [300.0, 800.0, 1000.0, 2000.0])
+    runs.to_csv(tmp_path / "runs.csv", index=False)
+    chances = report_tool("predict_ordering").project(str(tmp_path / "runs.csv"), 1e5, 0.619, 0.624, 0.0, 8000.0)
+    watched, ordered = [100.0, 500.0, 1000.0, 2000.0], [True, True, False, False]
+    shape = hazard_shape(watched, ordered)
+    assert chances["beta"] == pytest.approx(weibull_ordered_within(watched, ordered, shape["beta"], 0.0, 8000.0))
+    assert chances["constant"] == pytest.approx(1 - np.exp(-2 / 3600 * 8000))
+    assert chances["beta_low"] < chances["beta"] < chances["beta_high"] <= 1.0
 
 
 def test_ordering_predicted_from_one_rate_is_checked_over_the_time_each_run_was_watched(tmp_path, capsys):

@@ -79,6 +79,16 @@ def hazard_shape(watched, ordered, level: float = LEVEL) -> dict:
                 p_constant=float(chi2.sf(2 * max(top - loglike(1.0), 0.0), 1)))
 
 
+def weibull_ordered_within(watched, ordered, beta: float, t_from: float, t_to: float) -> float:
+    """The chance that a run still disordered at t_from orders by t_to under the Weibull
+    hazard of shape beta, its scale lam fitted at that shape (lam = n / sum t^beta, as
+    hazard_shape profiles it): 1 - exp(-lam (t_to^beta - t_from^beta)). An extrapolation
+    past the times watched; lam's own error is not in it."""
+    t = np.asarray(watched, float)
+    lam = int(np.asarray(ordered, bool).sum()) / np.sum(t ** beta)
+    return float(1.0 - np.exp(-lam * (t_to ** beta - t_from ** beta)))
+
+
 def risk_set_test(watched, ordered, covariate, n_draws: int = 200_000, seed: int = 0) -> dict:
     """Does a covariate of the runs pick the ones that order, whatever the rate does with time?
     At each ordering the runs at risk are those watched disordered at least that long (the one

@@ -15,12 +15,16 @@ does with time) asks whether the gap, and whether lying in the window LOW-HIGH o
 default 0.006-0.010, the window of the eighteenth session's predictions_ordering.csv), picks
 the runs that order. `split`: did the rate fall after T_SPLIT? The orderings and the time
 watched before and after it, over the band's disordered starts, and the chance of so few
-after if one rate held (engine.analysis.ordering.split_test).
+after if one rate held (engine.analysis.ordering.split_test). `project`: carried past the
+times watched, the chance that a run still disordered at T_FROM orders by T_TO under the
+Weibull hazard fitted to the band, at its shape, its interval's ends and the constant rate
+(an extrapolation; T_FROM = 0: the fraction of the band's flowing walls ordered by T_TO).
 
     python reports/reproduction/predict_ordering.py predict RUNS.csv FORCE PHI_MIN PHI_MAX T_TO OUT.csv
     python reports/reproduction/predict_ordering.py check PREDICTIONS.csv LATER_RUNS.csv [OUT.csv]
     python reports/reproduction/predict_ordering.py walls CONFIG RUNS.csv WALLS.csv FORCE PHI_MIN PHI_MAX [LOW HIGH]
     python reports/reproduction/predict_ordering.py split RUNS.csv FORCE PHI_MIN PHI_MAX T_SPLIT
+    python reports/reproduction/predict_ordering.py project RUNS.csv FORCE PHI_MIN PHI_MAX T_FROM T_TO
 
 Commit the predictions before the runs go on. A run checked before it reaches T_TO counts
 for the time it reached: its chance is taken over the part watched, so a campaign can be
@@ -34,7 +38,8 @@ import yaml
 
 from engine.analysis.fits import fit_divergence_shifted, shift_predictions
 from engine.analysis.ordering import (count_distribution, disordered_starts, hazard_shape, ordered_within,
-                                     poisson_rate_interval, risk_set_test, split_test)
+                                     poisson_rate_interval, risk_set_test, split_test,
+                                     weibull_ordered_within)
 from engine.analysis.regimes import DISORDERED, JAMMED, ORDERED
 
 KEY = ["phi", "study_force", "seed"]
@@ -134,6 +139,21 @@ def split(runs_csv: str, force: float, phi_min: float, phi_max: float, t_split: 
     return test
 
 
+def project(runs_csv: str, force: float, phi_min: float, phi_max: float, t_from: float, t_to: float) -> dict:
+    runs = pd.read_csv(runs_csv)
+    starts = disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
+    ordered = starts.regime == ORDERED
+    shape = hazard_shape(starts.watched, ordered)
+    chances = {}
+    for name in ["beta", "beta_low", "beta_high"]:
+        chances[name] = weibull_ordered_within(starts.watched, ordered, shape[name], t_from, t_to)
+        print(f"{name} = {shape[name]:.2f}: a run disordered at t = {t_from:g} orders by {t_to:g} with chance "
+              f"{chances[name]:.2f}")
+    chances["constant"] = weibull_ordered_within(starts.watched, ordered, 1.0, t_from, t_to)
+    print(f"constant rate (beta = 1): {chances['constant']:.2f}")
+    return chances
+
+
 def _print_expectation(p: np.ndarray, whom: str, observed: int | None = None) -> None:
     pmf = count_distribution(p)
     line = f"expected orderings {whom}: {p.sum():.2f} (none: p = {pmf[0]:.3g})"
@@ -153,5 +173,7 @@ if __name__ == "__main__":
         walls(*args[1:4], *map(float, args[4:]))
     elif args[:1] == ["split"] and len(args) == 6:
         split(args[1], *map(float, args[2:]))
+    elif args[:1] == ["project"] and len(args) == 7:
+        project(args[1], *map(float, args[2:]))
     else:
         sys.exit(__doc__)
