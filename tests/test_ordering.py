@@ -8,8 +8,8 @@ import pytest
 
 from conftest import report_tool
 from engine.analysis.ordering import (count_distribution, hazard_shape, ordered_within, ordering_rates,
-                                     poisson_rate_interval, risk_set_test, split_test, watched_until,
-                                     weibull_ordered_within)
+                                     kaplan_meier, poisson_rate_interval, risk_set_test, split_test,
+                                     watched_until, weibull_ordered_within)
 
 
 def test_the_poisson_interval_is_garwoods():
@@ -184,6 +184,39 @@ def test_the_weibull_projection_of_a_small_case_is_the_hand_computed_one(tmp_pat
     assert chances["beta"] == pytest.approx(weibull_ordered_within(watched, ordered, shape["beta"], 0.0, 8000.0))
     assert chances["constant"] == pytest.approx(1 - np.exp(-2 / 3600 * 8000))
     assert chances["beta_low"] < chances["beta"] < chances["beta_high"] <= 1.0
+
+
+def test_the_kaplan_meier_steps_of_a_small_case_are_the_hand_computed_ones():
+    """Runs watched 1 (ordered), 2 (cut off), 3 (ordered), 4 (cut off): S falls to 3/4 at t = 1
+    (1 of 4 at risk) and to 3/8 at t = 3 (1 of 2), with Greenwood's sums 1/12 and 1/12 + 1/2
+    on log(-log S); without cut-off runs the steps are the fraction not yet ordered."""
+    km = kaplan_meier([1.0, 2.0, 3.0, 4.0], [True, False, True, False])
+    assert km.t.tolist() == [1.0, 3.0] and km.at_risk.tolist() == [4, 2]
+    np.testing.assert_allclose(km.still_disordered, [0.75, 0.375])
+    for s, g, low, high in zip(km.still_disordered, [1 / 12, 1 / 12 + 1 / 2], km.low, km.high):
+        spread = 1.959964 * np.sqrt(g) / abs(np.log(s))
+        assert low == pytest.approx(s ** np.exp(spread)) and high == pytest.approx(s ** np.exp(-spread))
+        assert 0 < low < s < high < 1
+    waits = np.random.default_rng(3).exponential(100.0, 30)
+    km = kaplan_meier(waits, np.ones(30, bool))
+    np.testing.assert_allclose(km.still_disordered, [(waits > t).mean() for t in km.t])
+    assert np.isnan(km.low.iloc[-1])           # S = 0 at the last: no interval
+    assert kaplan_meier([5.0, 6.0], [False, False]).empty
+
+
+def test_the_survival_figure_is_drawn_from_a_runs_table(tmp_path, capsys):
+    """predict_ordering.py survival: the band's Kaplan-Meier table printed, one PNG written
+    (no PDF), its steps those of kaplan_meier on the band's runs alone."""
+    runs = pd.concat([_runs(["ordered", "jammed", "disordered", "ordered"], [100.0, 3.0, np.nan, 900.0],
+                            [300.0, 23.0, 2000.0, 1100.0]),
+                      _runs(["ordered"], [50.0], [300.0], force=4e4)])              # another force
+    runs.to_csv(tmp_path / "runs.csv", index=False)
+    km = report_tool("predict_ordering").survival(str(tmp_path / "runs.csv"), 1e5, 0.619, 0.624, 8000.0,
+                                                 str(tmp_path / "surv"))
+    assert km.t.tolist() == [100.0, 900.0] and km.at_risk.tolist() == [3, 2]
+    np.testing.assert_allclose(km.still_disordered, [2 / 3, 1 / 3])
+    assert (tmp_path / "surv.png").stat().st_size > 1000 and not (tmp_path / "surv.pdf").exists()
+    assert "still_disordered" in capsys.readouterr().out
 
 
 def test_ordering_predicted_from_one_rate_is_checked_over_the_time_each_run_was_watched(tmp_path, capsys):

@@ -465,3 +465,30 @@ def fig_arrest_band(table: pd.DataFrame, band: dict, stem: str) -> None:
            title="Each run at its distance from its walls' jamming point")
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
     _save(fig, stem)
+
+
+def fig_ordering_survival(km: pd.DataFrame, censored: np.ndarray, curves: dict, t_watched: float, t_study: float,
+                          stem: str, title: str) -> None:
+    """The fraction of flowing disordered starts still disordered against t: the Kaplan-Meier
+    steps (ordering.kaplan_meier) with their interval, a tick where a run's watch ended without
+    its ordering (its end or its arrest), and model curves {label: (t, S(t))}, solid over the
+    times watched and dashed past them, up to the study's run length."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    t = np.concatenate([[0.0], km.t, [t_watched]])
+    s = np.concatenate([[1.0], km.still_disordered, km.still_disordered.iloc[-1:] if len(km) else [1.0]])
+    ax.step(t, s, where="post", color="k", lw=1.5, label="Kaplan-Meier (the runs as watched)")
+    low = np.concatenate([[1.0], km.low, km.low.iloc[-1:] if len(km) else [1.0]])
+    high = np.concatenate([[1.0], km.high, km.high.iloc[-1:] if len(km) else [1.0]])
+    ax.fill_between(t, low, high, step="post", color="0.85", label="its 95 % interval")
+    at = np.searchsorted(t, censored, side="right") - 1
+    ax.plot(censored, s[at], ls="none", marker="|", color="k", markersize=8, label="a watch ended disordered")
+    for (label, (tc, sc)), color in zip(curves.items(), ["tab:blue", "tab:orange", "tab:green", "tab:purple"]):
+        tc, sc = np.asarray(tc, float), np.asarray(sc, float)
+        inside = tc <= t_watched
+        ax.plot(tc[inside], sc[inside], color=color, label=label)
+        ax.plot(tc[~inside], sc[~inside], color=color, ls="--")
+    ax.axvline(t_study, color="0.4", lw=0.8, ls=":", label=f"the study's run length (t = {t_study:g})")
+    ax.set(xlim=(0, t_study * 1.02), ylim=(0, 1.02), xlabel=r"$t$  [time unit of docs/model.md]", ylabel="fraction still disordered",
+           title=title)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
+    _save(fig, stem)

@@ -10,7 +10,7 @@ rate is an assumption, not a finding: hazard_shape tests it against a rate that 
 induction time) or falls with time, which few events tell apart only loosely; and
 risk_set_test asks whether some property of the runs (their walls' room) picks the ones that
 order, whatever the rate does with time; split_test whether fewer order after a time than
-one rate gives.
+one rate gives; kaplan_meier the fraction still disordered against time, free of any model.
 """
 from __future__ import annotations
 
@@ -77,6 +77,28 @@ def hazard_shape(watched, ordered, level: float = LEVEL) -> dict:
 
     return dict(n_ordered=n, beta=beta, beta_low=limit(0.02), beta_high=limit(20.0),
                 p_constant=float(chi2.sf(2 * max(top - loglike(1.0), 0.0), 1)))
+
+
+def kaplan_meier(watched, ordered, level: float = LEVEL) -> pd.DataFrame:
+    """The fraction still disordered against t, whatever the rate does (Kaplan-Meier): at each
+    time t_i where d_i runs order, of n_i watched disordered at least that long (the risk set;
+    arrests and ends leave it uncounted as orderings), S falls by the factor 1 - d_i / n_i.
+    Its interval is Greenwood's on log(-log S) (it stays inside 0-1); none where S is 0 or 1."""
+    t = np.asarray(watched, float)
+    event = np.asarray(ordered, bool)
+    z = float(np.sqrt(chi2.ppf(level, 1)))
+    rows, s, greenwood = [], 1.0, 0.0
+    for ti in np.unique(t[event]):
+        n, d = int((t >= ti).sum()), int((event & (t == ti)).sum())
+        s *= 1.0 - d / n
+        greenwood = greenwood + d / (n * (n - d)) if n > d else math.inf
+        if 0.0 < s < 1.0 and math.isfinite(greenwood):
+            spread = z * math.sqrt(greenwood) / abs(math.log(s))
+            low, high = s ** math.exp(spread), s ** math.exp(-spread)
+        else:
+            low = high = math.nan
+        rows.append(dict(t=float(ti), at_risk=n, n_ordered=d, still_disordered=s, low=low, high=high))
+    return pd.DataFrame(rows, columns=["t", "at_risk", "n_ordered", "still_disordered", "low", "high"])
 
 
 def weibull_ordered_within(watched, ordered, beta: float, t_from: float, t_to: float) -> float:

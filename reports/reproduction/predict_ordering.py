@@ -19,35 +19,47 @@ after if one rate held (engine.analysis.ordering.split_test). `project`: carried
 times watched, the chance that a run still disordered at T_FROM orders by T_TO under the
 Weibull hazard fitted to the band, at its shape, its interval's ends and the constant rate
 (an extrapolation; T_FROM = 0: the fraction of the band's flowing walls ordered by T_TO).
+`survival`: the band's fraction still disordered against t (Kaplan-Meier, arrests and ends
+counted as watches cut off) beside the Weibull fit and the constant rate, drawn to T_STUDY
+(OUT_STEM.png), and its table printed.
 
     python reports/reproduction/predict_ordering.py predict RUNS.csv FORCE PHI_MIN PHI_MAX T_TO OUT.csv
     python reports/reproduction/predict_ordering.py check PREDICTIONS.csv LATER_RUNS.csv [OUT.csv]
     python reports/reproduction/predict_ordering.py walls CONFIG RUNS.csv WALLS.csv FORCE PHI_MIN PHI_MAX [LOW HIGH]
     python reports/reproduction/predict_ordering.py split RUNS.csv FORCE PHI_MIN PHI_MAX T_SPLIT
     python reports/reproduction/predict_ordering.py project RUNS.csv FORCE PHI_MIN PHI_MAX T_FROM T_TO
+    python reports/reproduction/predict_ordering.py survival RUNS.csv FORCE PHI_MIN PHI_MAX T_STUDY OUT_STEM
 
 Commit the predictions before the runs go on. A run checked before it reaches T_TO counts
 for the time it reached: its chance is taken over the part watched, so a campaign can be
 checked part way.
 """
+import os
 import sys
 
 import numpy as np
 import pandas as pd
 import yaml
 
+from engine.analysis import figures
 from engine.analysis.fits import fit_divergence_shifted, shift_predictions
-from engine.analysis.ordering import (count_distribution, disordered_starts, hazard_shape, ordered_within,
+from engine.analysis.ordering import (count_distribution, disordered_starts, hazard_shape, kaplan_meier, ordered_within,
                                      poisson_rate_interval, risk_set_test, split_test,
                                      weibull_ordered_within)
 from engine.analysis.regimes import DISORDERED, JAMMED, ORDERED
 
 KEY = ["phi", "study_force", "seed"]
+figures.PNG_DPI = 80      # small PNGs for git, as draw.py's
+
+
+def band_starts(runs: pd.DataFrame, force: float, phi_min: float, phi_max: float) -> pd.DataFrame:
+    """The band's disordered starts (runs.csv's rows at FORCE, PHI_MIN <= phi <= PHI_MAX), each
+    with its time watched."""
+    return disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
 
 
 def predict(runs_csv: str, force: float, phi_min: float, phi_max: float, t_to: float, out: str) -> pd.DataFrame:
-    runs = pd.read_csv(runs_csv)
-    starts = disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
+    starts = band_starts(pd.read_csv(runs_csv), force, phi_min, phi_max)
     if starts.empty:
         raise SystemExit(f"{runs_csv} has no disordered starts at F = {force:g}, phi {phi_min}-{phi_max}")
     ordered = (starts.regime == ORDERED).to_numpy()
@@ -108,7 +120,7 @@ def walls(config: str, runs_csv: str, walls_csv: str, force: float, phi_min: flo
     fitted = {s["seed"] for s in fit["shifts"]}
     other = {int(w.seed): (w.d_seed if np.isfinite(w.d_seed) else w.d_predicted, w.d_predicted_err)
              for w in pd.read_csv(walls_csv).itertuples() if int(w.seed) not in fitted}
-    starts = disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
+    starts = band_starts(runs, force, phi_min, phi_max)
     gaps = shift_predictions(fit, starts, other)[KEY + ["gap"]]
     table = starts[KEY + ["regime", "watched"]].merge(gaps, on=KEY, how="left", validate="one_to_one")
     if table.gap.isna().any():
@@ -129,8 +141,7 @@ def walls(config: str, runs_csv: str, walls_csv: str, force: float, phi_min: flo
 
 
 def split(runs_csv: str, force: float, phi_min: float, phi_max: float, t_split: float) -> dict:
-    runs = pd.read_csv(runs_csv)
-    starts = disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
+    starts = band_starts(pd.read_csv(runs_csv), force, phi_min, phi_max)
     test = split_test(starts.watched, starts.regime == ORDERED, t_split)
     print(f"before t = {t_split:g}: {test['n_before']} orderings in {test['watched_before']:g} t watched; "
           f"after: {test['n_after']} in {test['watched_after']:g} t, rate {test['rate_after']:.3g} per t "
@@ -140,8 +151,7 @@ def split(runs_csv: str, force: float, phi_min: float, phi_max: float, t_split: 
 
 
 def project(runs_csv: str, force: float, phi_min: float, phi_max: float, t_from: float, t_to: float) -> dict:
-    runs = pd.read_csv(runs_csv)
-    starts = disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
+    starts = band_starts(pd.read_csv(runs_csv), force, phi_min, phi_max)
     ordered = starts.regime == ORDERED
     shape = hazard_shape(starts.watched, ordered)
     chances = {}
@@ -152,6 +162,24 @@ def project(runs_csv: str, force: float, phi_min: float, phi_max: float, t_from:
     chances["constant"] = weibull_ordered_within(starts.watched, ordered, 1.0, t_from, t_to)
     print(f"constant rate (beta = 1): {chances['constant']:.2f}")
     return chances
+
+
+def survival(runs_csv: str, force: float, phi_min: float, phi_max: float, t_study: float, out_stem: str) -> pd.DataFrame:
+    starts = band_starts(pd.read_csv(runs_csv), force, phi_min, phi_max)
+    ordered = (starts.regime == ORDERED).to_numpy()
+    watched = starts.watched.to_numpy(float)
+    km = kaplan_meier(watched, ordered)
+    with pd.option_context("display.width", 200):
+        print(km.round(4).to_string(index=False))
+    shape = hazard_shape(watched, ordered)
+    grid = np.linspace(0.0, t_study, 400)
+    curve = lambda beta: (grid, [1.0 - weibull_ordered_within(watched, ordered, beta, 0.0, t) for t in grid])
+    curves = {f"Weibull fit, beta = {shape['beta']:.2f} ({shape['beta_low']:.2f}-{shape['beta_high']:.2f})": curve(shape["beta"]),
+              f"constant rate {ordered.sum() / watched.sum():.2g} per t": curve(1.0)}
+    figures.fig_ordering_survival(km, watched[~ordered], curves, float(watched.max()), t_study, out_stem,
+                                  f"F = {force:g}, phi = {phi_min:g}-{phi_max:g}: disordered starts")
+    os.remove(f"{out_stem}.pdf")      # the PNG is the report's
+    return km
 
 
 def _print_expectation(p: np.ndarray, whom: str, observed: int | None = None) -> None:
@@ -175,5 +203,7 @@ if __name__ == "__main__":
         split(args[1], *map(float, args[2:]))
     elif args[:1] == ["project"] and len(args) == 7:
         project(args[1], *map(float, args[2:]))
+    elif args[:1] == ["survival"] and len(args) == 7:
+        survival(args[1], *map(float, args[2:6]), args[6])
     else:
         sys.exit(__doc__)
