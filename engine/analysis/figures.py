@@ -475,11 +475,11 @@ def fig_ordering_survival(km: pd.DataFrame, censored: np.ndarray, curves: dict, 
     times watched and dashed past them, up to the study's run length."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
     t = np.concatenate([[0.0], km.t, [t_watched]])
-    s = np.concatenate([[1.0], km.still_disordered, km.still_disordered.iloc[-1:] if len(km) else [1.0]])
+    # each column's steps from 1 at t = 0, its last value held to the longest watch
+    steps = lambda column: np.concatenate([[1.0], km[column], km[column].iloc[-1:] if len(km) else [1.0]])
+    s = steps("still_disordered")
     ax.step(t, s, where="post", color="k", lw=1.5, label="Kaplan-Meier (the runs as watched)")
-    low = np.concatenate([[1.0], km.low, km.low.iloc[-1:] if len(km) else [1.0]])
-    high = np.concatenate([[1.0], km.high, km.high.iloc[-1:] if len(km) else [1.0]])
-    ax.fill_between(t, low, high, step="post", color="0.85", label="its 95 % interval")
+    ax.fill_between(t, steps("low"), steps("high"), step="post", color="0.85", label="its 95 % interval")
     at = np.searchsorted(t, censored, side="right") - 1
     ax.plot(censored, s[at], ls="none", marker="|", color="k", markersize=8, label="a watch ended disordered")
     for (label, (tc, sc)), color in zip(curves.items(), ["tab:blue", "tab:orange", "tab:green", "tab:purple"]):

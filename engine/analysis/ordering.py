@@ -101,14 +101,14 @@ def kaplan_meier(watched, ordered, level: float = LEVEL) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["t", "at_risk", "n_ordered", "still_disordered", "low", "high"])
 
 
-def weibull_ordered_within(watched, ordered, beta: float, t_from: float, t_to: float) -> float:
+def weibull_ordered_within(watched, ordered, beta: float, t_from: float, t_to) -> np.ndarray:
     """The chance that a run still disordered at t_from orders by t_to under the Weibull
     hazard of shape beta, its scale lam fitted at that shape (lam = n / sum t^beta, as
     hazard_shape profiles it): 1 - exp(-lam (t_to^beta - t_from^beta)). An extrapolation
-    past the times watched; lam's own error is not in it."""
+    past the times watched; lam's own error is not in it. t_to may be an array of times."""
     t = np.asarray(watched, float)
     lam = int(np.asarray(ordered, bool).sum()) / np.sum(t ** beta)
-    return float(1.0 - np.exp(-lam * (t_to ** beta - t_from ** beta)))
+    return 1.0 - np.exp(-lam * (np.asarray(t_to, float) ** beta - t_from ** beta))
 
 
 def risk_set_test(watched, ordered, covariate, n_draws: int = 200_000, seed: int = 0) -> dict:

@@ -156,10 +156,10 @@ def project(runs_csv: str, force: float, phi_min: float, phi_max: float, t_from:
     shape = hazard_shape(starts.watched, ordered)
     chances = {}
     for name in ["beta", "beta_low", "beta_high"]:
-        chances[name] = weibull_ordered_within(starts.watched, ordered, shape[name], t_from, t_to)
+        chances[name] = float(weibull_ordered_within(starts.watched, ordered, shape[name], t_from, t_to))
         print(f"{name} = {shape[name]:.2f}: a run disordered at t = {t_from:g} orders by {t_to:g} with chance "
               f"{chances[name]:.2f}")
-    chances["constant"] = weibull_ordered_within(starts.watched, ordered, 1.0, t_from, t_to)
+    chances["constant"] = float(weibull_ordered_within(starts.watched, ordered, 1.0, t_from, t_to))
     print(f"constant rate (beta = 1): {chances['constant']:.2f}")
     return chances
 
@@ -173,7 +173,7 @@ def survival(runs_csv: str, force: float, phi_min: float, phi_max: float, t_stud
         print(km.round(4).to_string(index=False))
     shape = hazard_shape(watched, ordered)
     grid = np.linspace(0.0, t_study, 400)
-    curve = lambda beta: (grid, [1.0 - weibull_ordered_within(watched, ordered, beta, 0.0, t) for t in grid])
+    curve = lambda beta: (grid, 1.0 - weibull_ordered_within(watched, ordered, beta, 0.0, grid))
     curves = {f"Weibull fit, beta = {shape['beta']:.2f} ({shape['beta_low']:.2f}-{shape['beta_high']:.2f})": curve(shape["beta"]),
               f"constant rate {ordered.sum() / watched.sum():.2g} per t": curve(1.0)}
     figures.fig_ordering_survival(km, watched[~ordered], curves, float(watched.max()), t_study, out_stem,
