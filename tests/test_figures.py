@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from engine.analysis.figures import fig_sections, plane_cut, section_cuts
+from engine.analysis.figures import fig_sections, plane_cut, section_cuts, section_frames
 
 
 def test_plane_cut_gives_each_sphere_its_circle_of_cut():
@@ -41,7 +41,9 @@ def _run_with_one_snapshot(x_plate_at_snapshot):
 
 def test_sections_cut_grains_and_beads_with_the_top_plate_moved(tmp_path):
     run = _run_with_one_snapshot(x_plate_at_snapshot=5.5)
-    cuts = section_cuts(run, 0)
+    (t, position, x_plate), = section_frames(run)      # a run file without its end state: the snapshot only
+    assert t == 2.0 and x_plate == 5.5
+    cuts = section_cuts(run, position, x_plate)
     zx = {kind: (x, z, r) for kind, x, z, r in cuts["zx"]}
     x, z, r = zx["grain"]            # the plane y = 3 cuts the first two grains
     assert np.allclose(x, [1.0, 2.0]) and np.allclose(r, [0.5, 0.4])
@@ -49,6 +51,26 @@ def test_sections_cut_grains_and_beads_with_the_top_plate_moved(tmp_path):
     assert np.allclose(x, [2.0, 0.5]) and np.allclose(z, [-0.5, 4.5]) and np.allclose(r, [0.4, 0.5])
     yx = {kind: (x, y, r) for kind, x, y, r in cuts["yx"]}
     assert len(yx["grain"][0]) == 3 and len(yx["bead"][0]) == 0   # a plane near z = 2 misses the plates
+    fig_sections(run, str(tmp_path / "fig2"))
+    assert (tmp_path / "fig2.png").stat().st_size > 1000
+
+
+def test_sections_add_the_end_state_of_a_run_that_went_on_past_its_last_snapshot(tmp_path):
+    """A run that ordered after its last snapshot is shown at its end: the end state is a frame,
+    cut with the top plate where it stood at t_end; an end at the last snapshot adds none."""
+    run = _run_with_one_snapshot(x_plate_at_snapshot=5.5)
+    final = np.array([[3.0, 3.0, 2.0], [2.0, 1.0, 2.0], [4.0, 3.2, 2.05]])
+    run["grain_position_final"] = (("grain", "xyz"), final)
+    run.attrs.update(t_end=7.5, x_plate_final=8.0)
+    frames = section_frames(run)
+    assert [f[0] for f in frames] == [2.0, 7.5] and frames[1][2] == 8.0
+    assert np.array_equal(frames[1][1], final)
+    zx = {kind: (x, z, r) for kind, x, z, r in section_cuts(run, frames[1][1], frames[1][2])["zx"]}
+    assert np.allclose(zx["grain"][0], [3.0, 4.0]) and np.allclose(zx["grain"][2], [0.5, np.sqrt(0.21)])
+    assert np.allclose(zx["bead"][0], [2.0, 3.0])       # the top bead moved by 8: (1 + 8) mod 6
+    run.attrs["t_end"] = 2.0
+    assert len(section_frames(run)) == 1
+    run.attrs["t_end"] = 7.5
     fig_sections(run, str(tmp_path / "fig2"))
     assert (tmp_path / "fig2.png").stat().st_size > 1000
 

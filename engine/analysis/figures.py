@@ -188,14 +188,25 @@ def plane_cut(position, axis: int, level: float, radius: float, period: float | 
     return which, np.sqrt(radius ** 2 - dist[which] ** 2)
 
 
-def section_cuts(run: xr.Dataset, k: int) -> dict:
-    """Snapshot k cut by the ZX plane y = ly/2 and by the YX plane through the densest layer near
-    mid-height: {panel: [(kind, x, y, radii), ...]} for kind 'grain' and 'bead', with the top
-    plate's beads where the plate was at the snapshot's time."""
+def section_frames(run: xr.Dataset) -> list[tuple[float, np.ndarray, float]]:
+    """The configurations a run can be cut at, as (t, grain positions, x_plate): each snapshot,
+    and the run's end state where it lies past the last snapshot (so that a run that ordered
+    between snapshots, or after its last, is shown ordered)."""
+    frames = [(float(t), run.snapshot_position.isel(snapshot_time=k).values,
+               float(np.interp(t, run.time.values, run.x_plate.values)))
+              for k, t in enumerate(run.snapshot_time.values)]
+    t_end = run.attrs.get("t_end")
+    if "grain_position_final" in run and t_end is not None and (not frames or t_end > frames[-1][0] + 1e-9):
+        frames.append((float(t_end), run.grain_position_final.values, float(run.attrs["x_plate_final"])))
+    return frames
+
+
+def section_cuts(run: xr.Dataset, position: np.ndarray, x_plate: float) -> dict:
+    """Grain positions `position` (a frame of section_frames) cut by the ZX plane y = ly/2 and
+    by the YX plane through the densest layer near mid-height: {panel: [(kind, x, y, radii),
+    ...]} for kind 'grain' and 'bead', with the top plate's beads moved by x_plate."""
     lx, ly, lz = run.attrs["lx"], run.attrs["ly"], run.attrs["lz"]
-    pos = run.snapshot_position.isel(snapshot_time=k).values
-    t = float(run.snapshot_time.values[k])
-    x_plate = float(np.interp(t, run.time.values, run.x_plate.values))
+    pos = np.asarray(position)
     top = run.top_bead_position_initial.values.copy()
     top[:, 0] = (top[:, 0] + x_plate) % lx
     beads = np.concatenate([run.bottom_bead_position.values, top])
@@ -216,24 +227,27 @@ SECTION_COLOURS = {"grain": "tab:blue", "bead": "0.15"}
 
 
 def fig_sections(run: xr.Dataset, stem: str) -> None:
-    """Fig. 2, as the study draws it: ZX (y = ly/2) and YX sections at each snapshot time, each
-    sphere drawn as its cut by the plane (circles of various sizes), the plates' beads dark. The
-    YX plane goes through the densest layer near mid-height, so that it shows one layer."""
-    times = run.snapshot_time.values
+    """Fig. 2, as the study draws it: ZX (y = ly/2) and YX sections at each snapshot time and at
+    the run's end (section_frames), each sphere drawn as its cut by the plane (circles of
+    various sizes), the plates' beads dark. The YX plane goes through the densest layer near
+    mid-height, so that it shows one layer."""
+    frames = section_frames(run)
     lx, ly = run.attrs["lx"], run.attrs["ly"]
-    fig, axes = plt.subplots(2, max(1, len(times)), figsize=(4.2 * max(1, len(times)), 7.0), squeeze=False,
+    fig, axes = plt.subplots(2, max(1, len(frames)), figsize=(4.2 * max(1, len(frames)), 7.0), squeeze=False,
                              layout="constrained")
-    if len(times) == 0:
-        _note(axes[0, 0], "this run saved no snapshot")
-    for k, t in enumerate(times):
-        cuts = section_cuts(run, k)
+    if not frames:
+        _note(axes[0, 0], "this run saved no snapshot and no end state")
+    snapshot_times = set(run.snapshot_time.values.tolist())
+    for k, (t, position, x_plate) in enumerate(frames):
+        cuts = section_cuts(run, position, x_plate)
         for panel, ax in (("zx", axes[0, k]), ("yx", axes[1, k])):
             for kind, x, y, radii in cuts[panel]:
                 _circles(ax, x, y, radii, SECTION_COLOURS[kind])
+        when = f"t = {t:g}" + ("" if t in snapshot_times else " (end)")
         axes[0, k].set(xlim=(0, lx), ylim=(run.attrs["wall_lo"] - 0.5, run.attrs["wall_hi"] + 0.5), aspect="equal",
-                       xlabel=r"$x$ [$d$]", ylabel=r"$z$ [$d$]", title=f"ZX section at y = {ly / 2:g}, t = {t:g}")
+                       xlabel=r"$x$ [$d$]", ylabel=r"$z$ [$d$]", title=f"ZX section at y = {ly / 2:g}, {when}")
         axes[1, k].set(xlim=(0, lx), ylim=(0, ly), aspect="equal", xlabel=r"$x$ [$d$]", ylabel=r"$y$ [$d$]",
-                       title=f"YX section at z = {cuts['z_layer']:.2f}, t = {t:g}")
+                       title=f"YX section at z = {cuts['z_layer']:.2f}, {when}")
     study_f = run.attrs.get("study_force", run.attrs["force"] / (lx * ly) * 256.0)
     fig.suptitle(rf"$\phi$ = {run.attrs['phi']:g}, F = {study_f:g} on the study's 16$\times$16 plate "
                  f"(F = {run.attrs['force']:g} on this {lx:g} x {ly:g} plate), seed {run.attrs['seed']}, "

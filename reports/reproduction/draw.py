@@ -103,14 +103,11 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
     else:
         print(f"no Fig. 2: the sections' run {name} is not there yet", file=sys.stderr)
     # Fig. 2 of every disordered start that ordered (claim b: the study's ordered state from a
-    # disordered start, before and after its jump)
+    # disordered start, before and after its jump; after it at the run's end state where no
+    # snapshot followed the jump)
     for r in runs[(runs.start == "disordered") & (runs.regime == ORDERED)].itertuples():
-        run = xr.load_dataset(r.path)
-        if not (run.snapshot_time.values > r.t_transition).any():    # a run stopped between snapshots
-            print(f"no Fig. 2 for {r.path} yet: every snapshot it took is before its ordering at "
-                  f"t = {r.t_transition:g}", file=sys.stderr)
-            continue
-        figures.fig_sections(run, os.path.join(out, f"fig2_sections_phi{r.phi:.3f}_F{r.study_force:g}_seed{r.seed}"))
+        figures.fig_sections(xr.load_dataset(r.path),
+                             os.path.join(out, f"fig2_sections_phi{r.phi:.3f}_F{r.study_force:g}_seed{r.seed}"))
     fits = fit_all(flows, cfg["fits"], runs)
     fits_table(fits).to_csv(os.path.join(out, "fits.csv"), index=False)
     ordering_rates(runs, cfg["regimes"].get("ordering_horizon", 8000)).round(6).to_csv(
