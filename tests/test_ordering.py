@@ -9,7 +9,7 @@ import pytest
 from conftest import report_tool
 from engine.analysis.ordering import (count_distribution, hazard_shape, ordered_within, ordering_rates,
                                      kaplan_meier, poisson_rate_interval, risk_set_test, split_test,
-                                     watched_until, weibull_ordered_within)
+                                     watched_until, weibull_ordered_within, weibull_projection)
 
 
 def test_the_poisson_interval_is_garwoods():
@@ -184,6 +184,52 @@ def test_the_weibull_projection_of_a_small_case_is_the_hand_computed_one(tmp_pat
     assert chances["beta"] == pytest.approx(weibull_ordered_within(watched, ordered, shape["beta"], 0.0, 8000.0))
     assert chances["constant"] == pytest.approx(1 - np.exp(-2 / 3600 * 8000))
     assert chances["beta_low"] < chances["beta"] < chances["beta_high"] <= 1.0
+    assert chances["weibull_low"] < chances["beta"] < chances["weibull_high"]
+    rate_low, rate_high = poisson_rate_interval(2, 3600.0)
+    assert chances["constant_low"] == pytest.approx(1 - np.exp(-rate_low * 8000))
+    assert chances["constant_high"] == pytest.approx(1 - np.exp(-rate_high * 8000))
+
+
+def test_the_weibull_projections_interval_is_where_the_profile_falls_by_chi2_over_two():
+    """At q_low and q_high the likelihood, maximised over the shape with the scale that gives
+    that q, lies chi2_1(0.95) / 2 below its top (checked on a fine grid of beta); the chances at
+    beta's own interval ends (lam refitted there) lie inside, since they sit on that contour."""
+    from scipy.stats import chi2
+    rng = np.random.default_rng(7)
+    wait = (rng.exponential(1.0, 21) * 3000.0 ** 0.66) ** (1 / 0.66)
+    end = rng.uniform(300, 3000, 21)
+    t, event = np.minimum(wait, end), wait < end
+    both = weibull_projection(t, event, 300.0, 8000.0)
+    shape = hazard_shape(t, event)
+    assert both["q"] == pytest.approx(float(weibull_ordered_within(t, event, shape["beta"], 300.0, 8000.0)))
+    betas = np.exp(np.linspace(np.log(0.05), np.log(5.0), 20001))
+    span = 8000.0 ** betas - 300.0 ** betas
+    loglike = lambda lam: (event.sum() * np.log(lam * betas) + (betas - 1) * np.log(t[event]).sum()
+                           - lam * (t[:, None] ** betas).sum(axis=0))
+    top = loglike(event.sum() / (t[:, None] ** betas).sum(axis=0)).max()
+    for q in (both["q_low"], both["q_high"]):
+        assert 0.0 < q < 1.0
+        profile = loglike(-np.log1p(-q) / span).max()
+        assert top - profile == pytest.approx(0.5 * chi2.ppf(0.95, 1), abs=2e-3)
+    for end_beta in (shape["beta_low"], shape["beta_high"]):
+        assert both["q_low"] <= float(weibull_ordered_within(t, event, end_beta, 300.0, 8000.0)) <= both["q_high"]
+    assert np.isnan(weibull_projection([100.0, 300.0], [True, False], 0.0, 1000.0)["q"])   # one ordering
+
+
+def test_the_weibull_projections_interval_covers_the_true_chance_about_95_percent_of_the_time():
+    """Campaigns of 21 runs like claim (e)'s corner (Weibull 0.66, median wait ~ 1700 t, watches
+    cut off at 300-3000), carried to t = 8000: the interval over shape and scale covers the
+    true chance 1 - exp(-lam 8000^beta) in 90-99 % of 200 campaigns."""
+    rng = np.random.default_rng(5)
+    beta, lam = 0.66, (1 / 3000.0) ** 0.66
+    true = 1 - np.exp(-lam * 8000.0 ** beta)
+    covered = 0
+    for _ in range(200):
+        wait = (rng.exponential(1.0, 21) / lam) ** (1 / beta)
+        end = rng.uniform(300, 3000, 21)
+        both = weibull_projection(np.minimum(wait, end), wait < end, 0.0, 8000.0)
+        covered += both["q_low"] <= true <= both["q_high"]
+    assert 0.90 <= covered / 200 <= 0.99
 
 
 def test_the_kaplan_meier_steps_of_a_small_case_are_the_hand_computed_ones():

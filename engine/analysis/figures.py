@@ -482,11 +482,12 @@ def fig_arrest_band(table: pd.DataFrame, band: dict, stem: str) -> None:
 
 
 def fig_ordering_survival(km: pd.DataFrame, censored: np.ndarray, curves: dict, t_watched: float, t_study: float,
-                          stem: str, title: str) -> None:
+                          stem: str, title: str, bands: dict | None = None) -> None:
     """The fraction of flowing disordered starts still disordered against t: the Kaplan-Meier
     steps (ordering.kaplan_meier) with their interval, a tick where a run's watch ended without
     its ordering (its end or its arrest), and model curves {label: (t, S(t))}, solid over the
-    times watched and dashed past them, up to the study's run length."""
+    times watched and dashed past them, up to the study's run length; `bands` {label: (t, S_low,
+    S_high)}: a curve's interval, shaded in its colour."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
     t = np.concatenate([[0.0], km.t, [t_watched]])
     # each column's steps from 1 at t = 0, its last value held to the longest watch
@@ -501,6 +502,9 @@ def fig_ordering_survival(km: pd.DataFrame, censored: np.ndarray, curves: dict, 
         inside = tc <= t_watched
         ax.plot(tc[inside], sc[inside], color=color, label=label)
         ax.plot(tc[~inside], sc[~inside], color=color, ls="--")
+        if bands and label in bands:
+            tb, low, high = bands[label]
+            ax.fill_between(tb, low, high, color=color, alpha=0.15, lw=0, label="its 95 % interval (shape and scale)")
     ax.axvline(t_study, color="0.4", lw=0.8, ls=":", label=f"the study's run length (t = {t_study:g})")
     ax.set(xlim=(0, t_study * 1.02), ylim=(0, 1.02), xlabel=r"$t$  [time unit of docs/model.md]", ylabel="fraction still disordered",
            title=title)

@@ -10,7 +10,9 @@ rate is an assumption, not a finding: hazard_shape tests it against a rate that 
 induction time) or falls with time, which few events tell apart only loosely; and
 risk_set_test asks whether some property of the runs (their walls' room) picks the ones that
 order, whatever the rate does with time; split_test whether fewer order after a time than
-one rate gives; kaplan_meier the fraction still disordered against time, free of any model.
+one rate gives; kaplan_meier the fraction still disordered against time, free of any model;
+weibull_projection the Weibull fit carried past the times watched, with an interval that
+counts both of its parameters' errors.
 """
 from __future__ import annotations
 
@@ -24,6 +26,7 @@ from scipy.stats import binom, chi2
 from .regimes import DISORDERED, JAMMED, ORDERED
 
 LEVEL = 0.95        # the rate's interval: central, two-sided
+BETA_SEARCH = (math.log(0.02), math.log(20.0))     # the Weibull shape searched over, in log beta
 
 
 def poisson_rate_interval(n: int, watched: float, level: float = LEVEL) -> tuple[float, float]:
@@ -61,12 +64,11 @@ def hazard_shape(watched, ordered, level: float = LEVEL) -> dict:
     n = int(event.sum())
     if n < 2:       # one event or none puts no bound on how the rate changes
         return dict(n_ordered=n, beta=np.nan, beta_low=np.nan, beta_high=np.nan, p_constant=np.nan)
-    log_t_events = np.log(t[event]).sum()
 
-    def loglike(beta):
-        return n * np.log(beta) + n * np.log(n / np.sum(t ** beta)) + (beta - 1) * log_t_events - n
+    def loglike(beta):      # lam at its best for this beta
+        return _weibull_loglike(t, event, n / np.sum(t ** beta), beta)
 
-    best = minimize_scalar(lambda lb: -loglike(np.exp(lb)), bounds=(np.log(0.02), np.log(20)), method="bounded")
+    best = minimize_scalar(lambda lb: -loglike(np.exp(lb)), bounds=BETA_SEARCH, method="bounded")
     beta, top = float(np.exp(best.x)), -best.fun
     drop = 0.5 * chi2.ppf(level, 1)
 
@@ -77,6 +79,13 @@ def hazard_shape(watched, ordered, level: float = LEVEL) -> dict:
 
     return dict(n_ordered=n, beta=beta, beta_low=limit(0.02), beta_high=limit(20.0),
                 p_constant=float(chi2.sf(2 * max(top - loglike(1.0), 0.0), 1)))
+
+
+def _weibull_loglike(t: np.ndarray, event: np.ndarray, lam: float, beta: float) -> float:
+    """The log-likelihood of runs watched for times t (event: ended by ordering, else cut off
+    there) under the Weibull hazard lam beta t^(beta - 1), survival exp(-lam t^beta)."""
+    n = int(event.sum())
+    return n * np.log(lam * beta) + (beta - 1) * np.log(t[event]).sum() - lam * np.sum(t ** beta)
 
 
 def kaplan_meier(watched, ordered, level: float = LEVEL) -> pd.DataFrame:
@@ -105,10 +114,48 @@ def weibull_ordered_within(watched, ordered, beta: float, t_from: float, t_to) -
     """The chance that a run still disordered at t_from orders by t_to under the Weibull
     hazard of shape beta, its scale lam fitted at that shape (lam = n / sum t^beta, as
     hazard_shape profiles it): 1 - exp(-lam (t_to^beta - t_from^beta)). An extrapolation
-    past the times watched; lam's own error is not in it. t_to may be an array of times."""
+    past the times watched; lam's own error is not in it (weibull_projection counts it). t_to
+    may be an array of times."""
     t = np.asarray(watched, float)
     lam = int(np.asarray(ordered, bool).sum()) / np.sum(t ** beta)
     return 1.0 - np.exp(-lam * (np.asarray(t_to, float) ** beta - t_from ** beta))
+
+
+def weibull_projection(watched, ordered, t_from: float, t_to: float, level: float = LEVEL) -> dict:
+    """The chance q that a run still disordered at t_from orders by t_to under the Weibull
+    hazard fitted to the runs (weibull_ordered_within at the fitted shape), with q's profile
+    likelihood interval over shape and scale together: for each q the likelihood is maximised
+    over beta with lam = -ln(1 - q) / (t_to^beta - t_from^beta), and the interval is where it
+    stays within chi2_1(level) / 2 of its top. Unlike the chances at beta's interval ends (lam
+    refitted there), this counts lam's own error. An extrapolation past the times watched all
+    the same. q_low = 0 or q_high = 1: no limit on that side."""
+    t = np.asarray(watched, float)
+    event = np.asarray(ordered, bool)
+    shape = hazard_shape(t, event, level)
+    if not np.isfinite(shape["beta"]):
+        return dict(q=np.nan, q_low=np.nan, q_high=np.nan)
+    span = lambda beta: t_to ** beta - t_from ** beta
+
+    def profile(log_c):     # c = -ln(1 - q) = lam * span(beta), the cumulative hazard to add
+        c = math.exp(log_c)
+        best = minimize_scalar(lambda lb: -_weibull_loglike(t, event, c / span(math.exp(lb)), math.exp(lb)),
+                               bounds=BETA_SEARCH, method="bounded")
+        return -best.fun
+
+    beta = shape["beta"]
+    log_c_best = math.log(event.sum() / np.sum(t ** beta) * span(beta))
+    floor = profile(log_c_best) - 0.5 * chi2.ppf(level, 1)
+
+    def limit(step):        # log c where the profile falls to the floor, stepping out by `step`
+        far = log_c_best + step
+        while profile(far) > floor:
+            if abs(far - log_c_best) > 30:
+                return math.copysign(math.inf, step)
+            far += step
+        return brentq(lambda lc: profile(lc) - floor, min(log_c_best, far), max(log_c_best, far))
+
+    q = lambda log_c: -math.expm1(-math.exp(log_c))
+    return dict(q=q(log_c_best), q_low=q(limit(-1.0)), q_high=q(limit(1.0)))
 
 
 def risk_set_test(watched, ordered, covariate, n_draws: int = 200_000, seed: int = 0) -> dict:

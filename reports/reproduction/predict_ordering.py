@@ -17,8 +17,9 @@ the runs that order. `split`: did the rate fall after T_SPLIT? The orderings and
 watched before and after it, over the band's disordered starts, and the chance of so few
 after if one rate held (engine.analysis.ordering.split_test). `project`: carried past the
 times watched, the chance that a run still disordered at T_FROM orders by T_TO under the
-Weibull hazard fitted to the band, at its shape, its interval's ends and the constant rate
-(an extrapolation; T_FROM = 0: the fraction of the band's flowing walls ordered by T_TO).
+Weibull hazard fitted to the band, at its shape and its interval's ends, with the interval
+over shape and scale together, and at the constant rate with its rate's interval (an
+extrapolation; T_FROM = 0: the fraction of the band's flowing walls ordered by T_TO).
 `survival`: the band's fraction still disordered against t (Kaplan-Meier, arrests and ends
 counted as watches cut off) beside the Weibull fit and the constant rate, drawn to T_STUDY
 (OUT_STEM.png), and its table printed.
@@ -45,7 +46,7 @@ from engine.analysis import figures
 from engine.analysis.fits import fit_divergence_shifted, shift_predictions
 from engine.analysis.ordering import (count_distribution, disordered_starts, hazard_shape, kaplan_meier, ordered_within,
                                      poisson_rate_interval, risk_set_test, split_test,
-                                     weibull_ordered_within)
+                                     weibull_ordered_within, weibull_projection)
 from engine.analysis.regimes import DISORDERED, JAMMED, ORDERED
 
 KEY = ["phi", "study_force", "seed"]
@@ -159,8 +160,16 @@ def project(runs_csv: str, force: float, phi_min: float, phi_max: float, t_from:
         chances[name] = float(weibull_ordered_within(starts.watched, ordered, shape[name], t_from, t_to))
         print(f"{name} = {shape[name]:.2f}: a run disordered at t = {t_from:g} orders by {t_to:g} with chance "
               f"{chances[name]:.2f}")
-    chances["constant"] = float(weibull_ordered_within(starts.watched, ordered, 1.0, t_from, t_to))
-    print(f"constant rate (beta = 1): {chances['constant']:.2f}")
+    both = weibull_projection(starts.watched, ordered, t_from, t_to)
+    chances.update(weibull_low=both["q_low"], weibull_high=both["q_high"])
+    print(f"the Weibull fit's chance {both['q']:.2f} with its 95 % interval over shape and scale together "
+          f"(profile likelihood): {both['q_low']:.2f}-{both['q_high']:.2f}")
+    n, watched = int(ordered.sum()), float(starts.watched.sum())
+    chances["constant"] = float(ordered_within(n / watched, t_to - t_from))
+    chances["constant_low"], chances["constant_high"] = (float(ordered_within(k, t_to - t_from))
+                                                         for k in poisson_rate_interval(n, watched))
+    print(f"constant rate (beta = 1): {chances['constant']:.2f} (95 %, the rate's exact interval: "
+          f"{chances['constant_low']:.2f}-{chances['constant_high']:.2f})")
     return chances
 
 
@@ -174,10 +183,13 @@ def survival(runs_csv: str, force: float, phi_min: float, phi_max: float, t_stud
     shape = hazard_shape(watched, ordered)
     grid = np.linspace(0.0, t_study, 400)
     curve = lambda beta: (grid, 1.0 - weibull_ordered_within(watched, ordered, beta, 0.0, grid))
-    curves = {f"Weibull fit, beta = {shape['beta']:.2f} ({shape['beta_low']:.2f}-{shape['beta_high']:.2f})": curve(shape["beta"]),
-              f"constant rate {ordered.sum() / watched.sum():.2g} per t": curve(1.0)}
+    weibull = f"Weibull fit, beta = {shape['beta']:.2f} ({shape['beta_low']:.2f}-{shape['beta_high']:.2f})"
+    curves = {weibull: curve(shape["beta"]), f"constant rate {ordered.sum() / watched.sum():.2g} per t": curve(1.0)}
+    band_t = grid[1::5]
+    ends = [weibull_projection(watched, ordered, 0.0, t) for t in band_t]
+    bands = {weibull: (band_t, [1.0 - e["q_high"] for e in ends], [1.0 - e["q_low"] for e in ends])}
     figures.fig_ordering_survival(km, watched[~ordered], curves, float(watched.max()), t_study, out_stem,
-                                  f"F = {force:g}, phi = {phi_min:g}-{phi_max:g}: disordered starts")
+                                  f"F = {force:g}, phi = {phi_min:g}-{phi_max:g}: disordered starts", bands)
     os.remove(f"{out_stem}.pdf")      # the PNG is the report's
     return km
 
