@@ -265,6 +265,38 @@ def test_the_survival_figure_is_drawn_from_a_runs_table(tmp_path, capsys):
     assert "still_disordered" in capsys.readouterr().out
 
 
+def test_ordering_predicted_under_the_weibull_hazard_is_checked_under_it(tmp_path, capsys):
+    """predict ... weibull: each run's chance from its t_from to T_TO under the band's Weibull
+    fit (beta and lam in the file, the interval weibull_projection's); check then takes each
+    run's chance over the part watched under the same hazard, not at a constant rate."""
+    tool = report_tool("predict_ordering")
+    earlier = _runs(["ordered", "ordered", "disordered", "disordered"], [100.0, 500.0, np.nan, np.nan],
+                    [300.0, 800.0, 1000.0, 2000.0])
+    earlier.to_csv(tmp_path / "earlier.csv", index=False)
+    predicted = tool.predict(str(tmp_path / "earlier.csv"), 1e5, 0.619, 0.624, 3000.0, str(tmp_path / "p.csv"),
+                             "weibull")
+    watched, ordered = np.array([100.0, 500.0, 1000.0, 2000.0]), np.array([True, True, False, False])
+    beta = hazard_shape(watched, ordered)["beta"]
+    lam = 2 / np.sum(watched ** beta)
+    assert predicted.t_from.tolist() == [1000.0, 2000.0]
+    np.testing.assert_allclose(predicted.beta, beta)
+    np.testing.assert_allclose(predicted.lam, lam)
+    np.testing.assert_allclose(predicted.p_order, 1 - np.exp(-lam * (3000.0 ** beta - predicted.t_from ** beta)))
+    assert (predicted.p_order_low < predicted.p_order).all() and (predicted.p_order < predicted.p_order_high).all()
+    later = earlier.copy()
+    later.loc[later.t_end == 1000.0, "t_end"] = 1500.0          # the first taken on to 1500 only
+    later.loc[later.t_end == 2000.0, ["regime", "t_transition", "t_end"]] = "ordered", 2500.0, 2600.0
+    later.to_csv(tmp_path / "later.csv", index=False)
+    checked = tool.check(str(tmp_path / "p.csv"), str(tmp_path / "later.csv"))
+    assert checked.ordered.tolist() == [False, True]
+    np.testing.assert_allclose(checked.p_watched, 1 - np.exp(-lam * (np.array([1500.0, 2600.0]) ** beta
+                                                                     - np.array([1000.0, 2000.0]) ** beta)),
+                               rtol=1e-5)      # beta as the file has it, to six decimals
+    np.testing.assert_allclose(checked.p_window[1], predicted.p_order[1], rtol=1e-5)
+    with pytest.raises(SystemExit):
+        tool.predict(str(tmp_path / "earlier.csv"), 1e5, 0.619, 0.624, 3000.0, str(tmp_path / "q.csv"), "gamma")
+
+
 def test_ordering_predicted_from_one_rate_is_checked_over_the_time_each_run_was_watched(tmp_path, capsys):
     """reports/reproduction/predict_ordering.py: the band's rate pooled over its cells (one
     ordering in 1000 t), each run still disordered given its chance to order before T_TO; then

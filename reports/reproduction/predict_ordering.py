@@ -2,9 +2,10 @@
 disordered starts of a band of phi at one force order (engine.analysis.ordering: orderings
 over the time watched, pooled over the band's cells) and how it changes with time (a Weibull
 hazard's shape), and for each run of the band still flowing disordered the chance that it
-orders before it is taken on to T_TO, at that constant rate. `check`: the runs taken on, set
-beside those chances: which ordered in the time each was watched, and how likely that count
-is if the rate held (the Poisson binomial law of a sum of unequal chances); a run that ordered
+orders before it is taken on to T_TO, at that constant rate (with `weibull`: under the
+Weibull hazard fitted, t^(beta - 1) from t = 0, its chance's interval over shape and scale
+together). `check`: the runs taken on, set beside those chances: which ordered in the time
+each was watched, and how likely that count is if the hazard held (the Poisson binomial law of a sum of unequal chances); a run that ordered
 is counted both to where it was stopped and over its whole window (as it would stand at T_TO:
 the end test; read part way, with other runs short of T_TO, that second count's P runs low).
 `walls`: do a run's walls pick whether it orders? Each disordered start of the band gets the
@@ -24,7 +25,7 @@ extrapolation; T_FROM = 0: the fraction of the band's flowing walls ordered by T
 counted as watches cut off) beside the Weibull fit and the constant rate, drawn to T_STUDY
 (OUT_STEM.png), and its table printed.
 
-    python reports/reproduction/predict_ordering.py predict RUNS.csv FORCE PHI_MIN PHI_MAX T_TO OUT.csv
+    python reports/reproduction/predict_ordering.py predict RUNS.csv FORCE PHI_MIN PHI_MAX T_TO OUT.csv [weibull]
     python reports/reproduction/predict_ordering.py check PREDICTIONS.csv LATER_RUNS.csv [OUT.csv]
     python reports/reproduction/predict_ordering.py walls CONFIG RUNS.csv WALLS.csv FORCE PHI_MIN PHI_MAX [LOW HIGH]
     python reports/reproduction/predict_ordering.py split RUNS.csv FORCE PHI_MIN PHI_MAX T_SPLIT
@@ -59,7 +60,10 @@ def band_starts(runs: pd.DataFrame, force: float, phi_min: float, phi_max: float
     return disordered_starts(runs[(runs.study_force == force) & runs.phi.between(phi_min, phi_max)])
 
 
-def predict(runs_csv: str, force: float, phi_min: float, phi_max: float, t_to: float, out: str) -> pd.DataFrame:
+def predict(runs_csv: str, force: float, phi_min: float, phi_max: float, t_to: float, out: str,
+            hazard: str = "constant") -> pd.DataFrame:
+    if hazard not in ("constant", "weibull"):
+        raise SystemExit(f"hazard {hazard!r}: 'constant' or 'weibull'")
     starts = band_starts(pd.read_csv(runs_csv), force, phi_min, phi_max)
     if starts.empty:
         raise SystemExit(f"{runs_csv} has no disordered starts at F = {force:g}, phi {phi_min}-{phi_max}")
@@ -74,13 +78,24 @@ def predict(runs_csv: str, force: float, phi_min: float, phi_max: float, t_to: f
           f"(95 %: {shape['beta_low']:.2f}-{shape['beta_high']:.2f}); constant rate: p = {shape['p_constant']:.2g}")
     going_on = starts[(starts.regime == DISORDERED) & (starts.t_end < t_to)]
     table = going_on[KEY].assign(t_from=going_on.t_end, t_to=t_to, rate=rate, rate_low=low, rate_high=high)
-    duration = table.t_to - table.t_from
-    table["p_order"] = ordered_within(rate, duration)
-    table["p_order_low"] = ordered_within(low, duration)
-    table["p_order_high"] = ordered_within(high, duration)
+    if hazard == "constant":
+        duration = table.t_to - table.t_from
+        table["p_order"] = ordered_within(rate, duration)
+        table["p_order_low"] = ordered_within(low, duration)
+        table["p_order_high"] = ordered_within(high, duration)
+    else:       # the fitted Weibull hazard, its interval over shape and scale together
+        watched = starts.watched.to_numpy(float)
+        table["beta"] = shape["beta"]
+        table["lam"] = ordered.sum() / np.sum(watched ** shape["beta"])
+        ends = [weibull_projection(watched, ordered, r.t_from, t_to) for r in table.itertuples()]
+        table["p_order"] = [e["q"] for e in ends]
+        table["p_order_low"] = [e["q_low"] for e in ends]
+        table["p_order_high"] = [e["q_high"] for e in ends]
     table = table.sort_values(KEY).reset_index(drop=True)
-    _print_expectation(table.p_order.to_numpy(), f"of the {len(table)} runs taken on to t = {t_to:g}")
-    table.round(6).to_csv(out, index=False)
+    _print_expectation(table.p_order.to_numpy(), f"of the {len(table)} runs taken on to t = {t_to:g} "
+                                                 f"({hazard} hazard)")
+    # lam to its full precision: of order 1e-3 per t^beta, six decimals would leave it three digits
+    table.round({c: 6 for c in table.columns if c != "lam"}).to_csv(out, index=False)
     return table
 
 
@@ -96,10 +111,10 @@ def check(predictions_csv: str, later_csv: str, out: str | None = None) -> pd.Da
     table["watched_to"] = np.minimum.reduce([table.t_end, table.t_to, stopped])
     table["ordered"] = ((table.regime == ORDERED) & (table.t_transition > table.t_from)
                         & (table.t_transition <= table.watched_to))
-    table["p_watched"] = ordered_within(table.rate, (table.watched_to - table.t_from).clip(lower=0))
+    table["p_watched"] = _predicted_chance(table, table.watched_to.clip(lower=table.t_from))
     # a run that ordered is ordered at t_to too, however soon it was stopped after its jump:
     # over its whole window it counts as the prediction's p_order did (the stage's end test)
-    table["p_window"] = np.where(table.ordered, ordered_within(table.rate, table.t_to - table.t_from), table.p_watched)
+    table["p_window"] = np.where(table.ordered, _predicted_chance(table, table.t_to), table.p_watched)
     n = int(table.ordered.sum())
     _print_expectation(table.p_watched.to_numpy(), f"of the {len(table)} runs, as far as they were watched", n)
     _print_expectation(table.p_window.to_numpy(), "with each run that ordered counted over its whole window", n)
@@ -109,6 +124,14 @@ def check(predictions_csv: str, later_csv: str, out: str | None = None) -> pd.Da
     if out:
         table.round(6).to_csv(out, index=False)
     return table
+
+
+def _predicted_chance(table: pd.DataFrame, t_until) -> np.ndarray:
+    """The chance, as the prediction file states its hazard, that each run orders between its
+    t_from and t_until: at the constant rate, or under the Weibull hazard (beta, lam columns)."""
+    if "beta" in table:
+        return 1.0 - np.exp(-table.lam * (np.asarray(t_until, float) ** table.beta - table.t_from ** table.beta))
+    return ordered_within(table.rate, np.asarray(t_until, float) - table.t_from)
 
 
 def walls(config: str, runs_csv: str, walls_csv: str, force: float, phi_min: float, phi_max: float,
@@ -205,8 +228,8 @@ def _print_expectation(p: np.ndarray, whom: str, observed: int | None = None) ->
 
 if __name__ == "__main__":
     args = sys.argv[1:]
-    if args[:1] == ["predict"] and len(args) == 7:
-        predict(args[1], float(args[2]), float(args[3]), float(args[4]), float(args[5]), args[6])
+    if args[:1] == ["predict"] and len(args) in (7, 8):
+        predict(args[1], float(args[2]), float(args[3]), float(args[4]), float(args[5]), *args[6:])
     elif args[:1] == ["check"] and len(args) in (3, 4):
         check(*args[1:])
     elif args[:1] == ["walls"] and len(args) in (7, 9):
