@@ -5,9 +5,10 @@ hazard's shape), and for each run of the band still flowing disordered the chanc
 orders before it is taken on to T_TO, at that constant rate (with `weibull`: under the
 Weibull hazard fitted, t^(beta - 1) from t = 0, its chance's interval over shape and scale
 together). `check`: the runs taken on, set beside those chances: which ordered in the time
-each was watched, and how likely that count is if the hazard held (the Poisson binomial law of a sum of unequal chances); a run that ordered
-is counted both to where it was stopped and over its whole window (as it would stand at T_TO:
-the end test; read part way, with other runs short of T_TO, that second count's P runs low).
+each was watched, and how likely that count is if the hazard held (the Poisson binomial law
+of a sum of unequal chances); a run that ordered is counted both to where it was stopped and
+over its whole window (as it would stand at T_TO: the end test; read part way, with other
+runs short of T_TO, that second count's P runs low).
 `walls`: do a run's walls pick whether it orders? Each disordered start of the band gets the
 gap to its walls' own phi_c (the seed-shift fit of RUNS.csv over CONFIG's fit window; a seed
 the fit has no shift for takes WALLS.csv's, fitted there or else predicted from its plates,
