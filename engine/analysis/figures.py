@@ -237,13 +237,12 @@ def fig_sections(run: xr.Dataset, stem: str) -> None:
                              layout="constrained")
     if not frames:
         _note(axes[0, 0], "this run saved no snapshot and no end state")
-    snapshot_times = set(run.snapshot_time.values.tolist())
     for k, (t, position, x_plate) in enumerate(frames):
         cuts = section_cuts(run, position, x_plate)
         for panel, ax in (("zx", axes[0, k]), ("yx", axes[1, k])):
             for kind, x, y, radii in cuts[panel]:
                 _circles(ax, x, y, radii, SECTION_COLOURS[kind])
-        when = f"t = {t:g}" + ("" if t in snapshot_times else " (end)")
+        when = f"t = {t:g}" + (" (end)" if k >= run.sizes.get("snapshot_time", 0) else "")      # past the snapshots
         axes[0, k].set(xlim=(0, lx), ylim=(run.attrs["wall_lo"] - 0.5, run.attrs["wall_hi"] + 0.5), aspect="equal",
                        xlabel=r"$x$ [$d$]", ylabel=r"$z$ [$d$]", title=f"ZX section at y = {ly / 2:g}, {when}")
         axes[1, k].set(xlim=(0, lx), ylim=(0, ly), aspect="equal", xlabel=r"$x$ [$d$]", ylabel=r"$y$ [$d$]",

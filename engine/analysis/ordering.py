@@ -66,7 +66,7 @@ def hazard_shape(watched, ordered, level: float = LEVEL) -> dict:
         return dict(n_ordered=n, beta=np.nan, beta_low=np.nan, beta_high=np.nan, p_constant=np.nan)
 
     def loglike(beta):      # lam at its best for this beta
-        return _weibull_loglike(t, event, n / np.sum(t ** beta), beta)
+        return _weibull_loglike(t, event, weibull_scale(t, event, beta), beta)
 
     best = minimize_scalar(lambda lb: -loglike(np.exp(lb)), bounds=BETA_SEARCH, method="bounded")
     beta, top = float(np.exp(best.x)), -best.fun
@@ -79,6 +79,18 @@ def hazard_shape(watched, ordered, level: float = LEVEL) -> dict:
 
     return dict(n_ordered=n, beta=beta, beta_low=limit(0.02), beta_high=limit(20.0),
                 p_constant=float(chi2.sf(2 * max(top - loglike(1.0), 0.0), 1)))
+
+
+def weibull_scale(watched, ordered, beta: float) -> float:
+    """The Weibull scale lam at its likelihood's best for shape beta: n / sum t^beta over the
+    times watched (n orderings)."""
+    return int(np.asarray(ordered, bool).sum()) / np.sum(np.asarray(watched, float) ** beta)
+
+
+def weibull_chance(lam, beta, t_from, t_to):
+    """The chance that a run still disordered at t_from orders by t_to under the Weibull hazard
+    of scale lam and shape beta: 1 - exp(-lam (t_to^beta - t_from^beta)); arrays broadcast."""
+    return 1.0 - np.exp(-lam * (np.asarray(t_to, float) ** beta - np.asarray(t_from, float) ** beta))
 
 
 def _weibull_loglike(t: np.ndarray, event: np.ndarray, lam: float, beta: float) -> float:
@@ -116,9 +128,7 @@ def weibull_ordered_within(watched, ordered, beta: float, t_from: float, t_to) -
     hazard_shape profiles it): 1 - exp(-lam (t_to^beta - t_from^beta)). An extrapolation
     past the times watched; lam's own error is not in it (weibull_projection counts it). t_to
     may be an array of times."""
-    t = np.asarray(watched, float)
-    lam = int(np.asarray(ordered, bool).sum()) / np.sum(t ** beta)
-    return 1.0 - np.exp(-lam * (np.asarray(t_to, float) ** beta - t_from ** beta))
+    return weibull_chance(weibull_scale(watched, ordered, beta), beta, t_from, t_to)
 
 
 def weibull_projection(watched, ordered, t_from: float, t_to: float, level: float = LEVEL) -> dict:
@@ -143,7 +153,7 @@ def weibull_projection(watched, ordered, t_from: float, t_to: float, level: floa
         return -best.fun
 
     beta = shape["beta"]
-    log_c_best = math.log(event.sum() / np.sum(t ** beta) * span(beta))
+    log_c_best = math.log(weibull_scale(t, event, beta) * span(beta))
     floor = profile(log_c_best) - 0.5 * chi2.ppf(level, 1)
 
     def limit(step):        # log c where the profile falls to the floor, stepping out by `step`

@@ -48,7 +48,7 @@ from engine.analysis import figures
 from engine.analysis.fits import fit_divergence_shifted, shift_predictions
 from engine.analysis.ordering import (count_distribution, disordered_starts, hazard_shape, kaplan_meier, ordered_within,
                                      poisson_rate_interval, risk_set_test, split_test,
-                                     weibull_ordered_within, weibull_projection)
+                                     weibull_chance, weibull_ordered_within, weibull_projection, weibull_scale)
 from engine.analysis.regimes import DISORDERED, JAMMED, ORDERED
 
 KEY = ["phi", "study_force", "seed"]
@@ -87,7 +87,7 @@ def predict(runs_csv: str, force: float, phi_min: float, phi_max: float, t_to: f
     else:       # the fitted Weibull hazard, its interval over shape and scale together
         watched = starts.watched.to_numpy(float)
         table["beta"] = shape["beta"]
-        table["lam"] = ordered.sum() / np.sum(watched ** shape["beta"])
+        table["lam"] = weibull_scale(watched, ordered, shape["beta"])
         ends = [weibull_projection(watched, ordered, r.t_from, t_to) for r in table.itertuples()]
         table["p_order"] = [e["q"] for e in ends]
         table["p_order_low"] = [e["q_low"] for e in ends]
@@ -131,7 +131,7 @@ def _predicted_chance(table: pd.DataFrame, t_until) -> np.ndarray:
     """The chance, as the prediction file states its hazard, that each run orders between its
     t_from and t_until: at the constant rate, or under the Weibull hazard (beta, lam columns)."""
     if "beta" in table:
-        return 1.0 - np.exp(-table.lam * (np.asarray(t_until, float) ** table.beta - table.t_from ** table.beta))
+        return weibull_chance(table.lam, table.beta, table.t_from, t_until)
     return ordered_within(table.rate, np.asarray(t_until, float) - table.t_from)
 
 
