@@ -10,6 +10,7 @@ from engine.analysis.fits import (arrest_band, fit_all, fit_bagnold, fit_bagnold
                                   fit_divergence_shifted, fit_each_seed, fit_ordered, fits_table, predicted_by_band,
                                   shift_predictions)
 from engine.analysis.merge import flow_table, merge_runs
+from engine.analysis.ordering import risk_set_test
 from engine.analysis.regimes import Thresholds
 from conftest import report_tool
 from test_merge import _fake_run
@@ -307,7 +308,7 @@ def test_which_walls_order_is_asked_of_each_runs_gap_to_its_own_phi_c(tmp_path, 
             for phi in (0.57, 0.58, 0.59, 0.60) for f in (1e4, 4e4)}
     runs, _ = _shifted_grid(tmp_path, grid)
     cell = runs[(runs.study_force == 4e4) & (runs.phi == 0.60) & (runs.seed == 1)]
-    ordered = dict(regime="ordered", t_transition=80.0, stationary=False)
+    ordered = dict(regime="ordered", t_transition=5.0, stationary=False)   # within the flows watched (t = 10)
     runs = pd.concat([runs, cell.assign(seed=3, **ordered), cell.assign(seed=4, **ordered)], ignore_index=True)
     runs.to_csv(tmp_path / "runs.csv", index=False)
     pd.DataFrame(dict(seed=[3, 4], d_seed=[np.nan, 0.001], d_predicted=[0.0045, 0.009],
@@ -323,6 +324,11 @@ def test_which_walls_order_is_asked_of_each_runs_gap_to_its_own_phi_c(tmp_path, 
     out = capsys.readouterr().out
     assert "inside the window 0.021-0.03: 1 of 1 runs ordered" in out
     assert "outside the window 0.021-0.03: 1 of 3 runs ordered" in out and "2 orderings" in out
+    assert "risk-set test of phi" not in out                         # one cell: phi picks nothing
+    wide = tool.walls(*args[:4], 0.585, 0.605)                       # 0.59 and 0.60: phi is asked too
+    test = risk_set_test(wide.watched, wide.regime == "ordered", wide.phi)
+    assert sorted(set(wide.phi)) == [0.59, 0.60] and test["score"] > 0 and np.isfinite(test["z"])
+    assert f"risk-set test of phi: 2 orderings, score {test['score']:+.4g}, z = {test['z']:+.2f}" in capsys.readouterr().out
     runs.assign(seed=runs.seed.replace(4, 5)).to_csv(tmp_path / "runs.csv", index=False)
     with pytest.raises(SystemExit, match=r"no shift for the seeds \[5\]"):
         tool.walls(*args)

@@ -15,7 +15,7 @@ the fit has no shift for takes WALLS.csv's, fitted there or else predicted from 
 walls.py), and the risk-set test (engine.analysis.ordering.risk_set_test, whatever the rate
 does with time) asks whether the gap, and whether lying in the window LOW-HIGH of it (by
 default 0.006-0.010, the window of the eighteenth session's predictions_ordering.csv), picks
-the runs that order. `split`: did the rate fall after T_SPLIT? The orderings and the time
+the runs that order; where the band spans cells, so does phi itself. `split`: did the rate fall after T_SPLIT? The orderings and the time
 watched before and after it, over the band's disordered starts, and the chance of so few
 after if one rate held (engine.analysis.ordering.split_test). `project`: carried past the
 times watched, the chance that a run still disordered at T_FROM orders by T_TO under the
@@ -158,7 +158,10 @@ def walls(config: str, runs_csv: str, walls_csv: str, force: float, phi_min: flo
     for inside, part in table.groupby("in_window"):
         print(f"{'inside' if inside else 'outside'} the window {low:g}-{high:g}: {int((part.regime == ORDERED).sum())} "
               f"of {len(part)} runs ordered in {part.watched.sum():g} t watched")
-    for name, covariate in [("the gap to the walls' own phi_c", table.gap), (f"the window {low:g}-{high:g}", table.in_window)]:
+    covariates = [("the gap to the walls' own phi_c", table.gap), (f"the window {low:g}-{high:g}", table.in_window)]
+    if table.phi.nunique() > 1:       # phi itself, where the band spans cells
+        covariates.append(("phi", table.phi))
+    for name, covariate in covariates:
         test = risk_set_test(table.watched, ordered, covariate)
         print(f"risk-set test of {name}: {test['n_ordered']} orderings, score {test['score']:+.4g}, "
               f"z = {test['z']:+.2f}, p = {test['p']:.3g}")
