@@ -15,9 +15,9 @@ the fit has no shift for takes WALLS.csv's, fitted there or else predicted from 
 walls.py), and the risk-set test (engine.analysis.ordering.risk_set_test, whatever the rate
 does with time) asks whether the gap, and whether lying in the window LOW-HIGH of it (by
 default 0.006-0.010, the window of the eighteenth session's predictions_ordering.csv), picks
-the runs that order; where the band spans cells, so does phi itself. `split`: did the rate fall after T_SPLIT? The orderings and the time
-watched before and after it, over the band's disordered starts, and the chance of so few
-after if one rate held (engine.analysis.ordering.split_test). `project`: carried past the
+the runs that order (and, where the band spans cells, whether phi itself does). `split`: did
+the rate fall after T_SPLIT? The orderings and the time watched before and after it, over the
+band's disordered starts, and the chance of so few after if one rate held (engine.analysis.ordering.split_test). `project`: carried past the
 times watched, the chance that a run still disordered at T_FROM orders by T_TO under the
 Weibull hazard fitted to the band, at its shape and its interval's ends, with the interval
 over shape and scale together, and at the constant rate with its rate's interval (an
