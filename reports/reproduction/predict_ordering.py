@@ -17,11 +17,12 @@ does with time) asks whether the gap, and whether lying in the window LOW-HIGH o
 default 0.006-0.010, the window of the eighteenth session's predictions_ordering.csv), picks
 the runs that order (and, where the band spans cells, whether phi itself does). `split`: did
 the rate fall after T_SPLIT? The orderings and the time watched before and after it, over the
-band's disordered starts, and the chance of so few after if one rate held (engine.analysis.ordering.split_test). `project`: carried past the
-times watched, the chance that a run still disordered at T_FROM orders by T_TO under the
-Weibull hazard fitted to the band, at its shape and its interval's ends, with the interval
-over shape and scale together, and at the constant rate with its rate's interval (an
-extrapolation; T_FROM = 0: the fraction of the band's flowing walls ordered by T_TO).
+band's disordered starts, and the chance of so few after if one rate held
+(engine.analysis.ordering.split_test). `project`: carried past the times watched, the chance
+that a run still disordered at T_FROM orders by T_TO under the Weibull hazard fitted to the
+band, at its shape and its interval's ends, with the interval over shape and scale together,
+and at the constant rate with its rate's interval (an extrapolation; T_FROM = 0: the fraction
+of the band's flowing walls ordered by T_TO).
 `survival`: the band's fraction still disordered against t (Kaplan-Meier, arrests and ends
 counted as watches cut off) beside the Weibull fit and the constant rate, drawn to T_STUDY
 (OUT_STEM.png), and its table printed.
