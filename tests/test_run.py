@@ -341,3 +341,24 @@ def test_a_run_file_from_its_checkpoint_is_the_run_file_at_that_time(tmp_path):
         assert main(["summarise", str(source), "--csv", str(tmp_path / name)]) == 0
     own_row, ck_row = (pd.read_csv(tmp_path / n).iloc[0] for n in ("own.csv", "ck.csv"))
     assert ck_row.t_end == own_row.t_end and ck_row.v_shear_mean == own_row.v_shear_mean
+
+
+def test_draw_runs_reads_a_run_file_and_a_checkpoint_alike(tmp_path):
+    """reports/reproduction/draw_runs.py (a screening's few long runs): a run file and the
+    checkpoint of a run in progress each give one row of runs.csv, named by the file given,
+    the checkpoint's as `summarise` reads it; Fig. 1 is drawn and no PDF is left."""
+    from conftest import ROOT, report_tool
+    done = _cli(tmp_path, "seed1.nc", *TINY, "--seed", "1", "--t-max", "0.2")
+    ck = tmp_path / "seed2.npz"
+    _cli(tmp_path, "seed2.nc", *TINY, "--seed", "2", "--t-max", "0.2", "--checkpoint", str(ck),
+         "--checkpoint-every", "0.1")
+    assert main(["summarise", str(ck), "--csv", str(tmp_path / "ck.csv")]) == 0
+    out = tmp_path / "drawn"
+    report_tool("draw_runs").main(str(ROOT / "config" / "reproduction.yaml"), str(out), [str(done), str(ck)])
+    runs = pd.read_csv(out / "runs.csv").sort_values("seed")
+    assert runs.path.tolist() == ["seed1.nc", "seed2.npz"] and runs.seed.tolist() == [1, 2]
+    assert runs.t_end.tolist() == pytest.approx([0.2, 0.2])
+    ck_row = pd.read_csv(tmp_path / "ck.csv").iloc[0]
+    assert runs.iloc[1].v_shear_mean == pytest.approx(ck_row.v_shear_mean, nan_ok=True)
+    assert (out / "fig1_vshear.png").exists() and (out / "fig1_order.png").exists()
+    assert not list(out.glob("*.pdf"))
