@@ -183,3 +183,19 @@ def test_the_arrest_band_figure_shades_where_seen_runs_stopped_short(monkeypatch
     assert min(xs) == pytest.approx(2.4) and max(xs) == pytest.approx(3.6)
     at = {ln.get_marker(): sorted(ln.get_xdata()) for ln in ax.lines if ln.get_marker() in ("x", "o", "*")}
     assert at["x"] == pytest.approx([-4.0, 2.4]) and at["o"] == pytest.approx([3.6]) and at["*"] == pytest.approx([9.5])
+
+
+def test_small_pngs_only_writes_no_pdf_and_gives_the_settings_back(tmp_path):
+    """Reports that commit their figures draw inside figures.small_pngs_only(): a PNG at its
+    dpi and no PDF there; after it, the module writes both again at its own dpi."""
+    import matplotlib.pyplot as plt
+    from engine.analysis import figures
+    before = figures.PNG_DPI, figures.SAVE_PDF
+    with figures.small_pngs_only(dpi=40):
+        figures._save(plt.figure(figsize=(2, 2)), str(tmp_path / "small"))
+    figures._save(plt.figure(figsize=(2, 2)), str(tmp_path / "full"))
+    assert (figures.PNG_DPI, figures.SAVE_PDF) == before == (150, True)
+    assert (tmp_path / "small.png").exists() and not (tmp_path / "small.pdf").exists()
+    assert (tmp_path / "full.pdf").exists()
+    small, full = (plt.imread(tmp_path / f"{n}.png").shape[0] for n in ("small", "full"))
+    assert full / small == pytest.approx(150 / 40, rel=0.02)

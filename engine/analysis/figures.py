@@ -1,8 +1,11 @@
 """The study's figures, drawn from the merged tables (and, for the sections, one run file).
 
-Each function takes data already loaded and a path stem; it writes stem.png and stem.pdf.
+Each function takes data already loaded and a path stem; it writes stem.png and stem.pdf
+(only the PNG, and smaller, within small_pngs_only: for reports that commit their figures).
 """
 from __future__ import annotations
+
+import contextlib
 
 
 import matplotlib
@@ -30,12 +33,27 @@ SINGLE_RUN_SHIFT = 1.002       # single runs drawn this factor right of their ce
 F_LABEL = r"$F$ on the study's 16$\times$16 plate ($=256\,\sigma$)  [$m\,d\,t^{-2}$]"
 
 
-PNG_DPI = 150     # (reports that commit PNGs lower it)
+PNG_DPI = 150
+SAVE_PDF = True
+
+
+@contextlib.contextmanager
+def small_pngs_only(dpi: int = 80):
+    """Within it, figures are written as small PNGs and no PDFs: for reports that commit their
+    figures to git. The module's settings come back after it."""
+    global PNG_DPI, SAVE_PDF
+    saved = PNG_DPI, SAVE_PDF
+    PNG_DPI, SAVE_PDF = dpi, False
+    try:
+        yield
+    finally:
+        PNG_DPI, SAVE_PDF = saved
 
 
 def _save(fig, stem: str) -> None:
     fig.savefig(f"{stem}.png", dpi=PNG_DPI)
-    fig.savefig(f"{stem}.pdf")
+    if SAVE_PDF:
+        fig.savefig(f"{stem}.pdf")
     plt.close(fig)
 
 

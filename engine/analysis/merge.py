@@ -175,6 +175,14 @@ def _series_grid(series: list[tuple[tuple, xr.Dataset]], scalars: xr.Dataset) ->
                        for name, values in grid.items()}, coords=coords)
 
 
+def run_cell(path: str) -> dict:
+    """The cell of a run file, from its attributes, as merge_runs takes it (phi to three
+    decimals, as the sweep's file names give it): for merging run files outside the sweep."""
+    with xr.open_dataset(path) as ds:
+        a = ds.attrs
+    return dict(start=a["start"], phi=f"{a['phi']:.3f}", force=f"{a['force']:g}", seed=str(a["seed"]))
+
+
 def merge_runs(cells: list[dict], paths: list[str], th: Thresholds, criteria: Criteria = Criteria(),
                plate_area: float = STUDY_PLATE_AREA) -> tuple[xr.Dataset, pd.DataFrame, pd.DataFrame]:
     """(runs dataset over start, phi, force, seed[, time]; per-run table; per-cell table).

@@ -24,13 +24,11 @@ import yaml
 
 from engine.analysis import figures
 from engine.analysis.fits import arrest_band, fit_all, fit_each_seed, fits_table, seed_flows, shift_predictions
-from engine.analysis.merge import RUN_COLUMNS_SHOWN, flow_table, merge_runs
+from engine.analysis.merge import RUN_COLUMNS_SHOWN, flow_table, merge_runs, run_cell
 from engine.analysis.ordering import ordering_rates
 from engine.analysis.regimes import ORDERED, Thresholds
 from engine.analysis.stationarity import Criteria
 from engine.simulation import write_run_from_checkpoint
-
-figures.PNG_DPI = 80      # small PNGs for git
 
 
 def run_files(campaign: str, scratch: str) -> dict[str, str]:
@@ -54,15 +52,13 @@ def main(config: str, out: str, campaigns: list[str]) -> None:
         for c in campaigns:
             files.update(run_files(c, scratch))
         os.makedirs(out, exist_ok=True)
-        draw(yaml.safe_load(open(config)), dict(sorted(files.items(), key=lambda kv: kv[1])), out)
+        with figures.small_pngs_only():      # the PNGs are the report's; PDFs stay out of git
+            draw(yaml.safe_load(open(config)), dict(sorted(files.items(), key=lambda kv: kv[1])), out)
 
 
 def draw(cfg: dict, files: dict[str, str], out: str) -> None:
     paths = list(files)
-    cells = []
-    for path in paths:
-        a = xr.open_dataset(path).attrs
-        cells.append(dict(start=a["start"], phi=f"{a['phi']:.3f}", force=f"{a['force']:g}", seed=str(a["seed"])))
+    cells = [run_cell(path) for path in paths]
     th, crit = Thresholds.from_config(cfg["regimes"]), Criteria.from_config(cfg["stationarity"])
     ds, runs, table = merge_runs(cells, paths, th, crit, 256.0)
     runs.assign(path=[files[p] for p in runs.path]).round(5).to_csv(
@@ -127,8 +123,6 @@ def draw(cfg: dict, files: dict[str, str], out: str) -> None:
         figures.fig_arrest_band(seen, band, os.path.join(out, "fig_arrest_band"))
         print(f"arrest band: arrested up to {band['arrested_max_gap']:.4f} below the walls' own phi_c, "
               f"flowed from {band['flowing_min_gap']:.4f}")
-    for pdf in glob.glob(os.path.join(out, "*.pdf")):     # the PNGs are the report's; PDFs stay out of git
-        os.remove(pdf)
     with pd.option_context("display.width", 250, "display.max_columns", 30):
         print(runs[RUN_COLUMNS_SHOWN].round(3).to_string(index=False))
 

@@ -19,19 +19,18 @@ import xarray as xr
 import yaml
 
 from engine.analysis import figures
-from engine.analysis.merge import merge_runs
+from engine.analysis.merge import merge_runs, run_cell
 from engine.analysis.regimes import DISORDERED, ORDERED, Thresholds
 from engine.analysis.stationarity import Criteria
 from engine.simulation import write_run_from_checkpoint
-
-figures.PNG_DPI = 80      # small PNGs for git, as draw.py's
 
 
 def main(config: str, out: str, sources: list[str]) -> None:
     cfg = yaml.safe_load(open(config))
     th, crit = Thresholds.from_config(cfg["regimes"]), Criteria.from_config(cfg["stationarity"])
     os.makedirs(out, exist_ok=True)
-    with tempfile.TemporaryDirectory() as scratch:
+    # the PNGs are the report's; PDFs stay out of git
+    with tempfile.TemporaryDirectory() as scratch, figures.small_pngs_only():
         paths = []
         for source in sources:      # a checkpoint is written out as the run stands there
             if source.endswith(".npz"):
@@ -40,11 +39,9 @@ def main(config: str, out: str, sources: list[str]) -> None:
             else:
                 path = source
             paths.append(path)
-        attrs = [xr.open_dataset(p).attrs for p in paths]
-        cells = [dict(start=a["start"], phi=f"{a['phi']:.3f}", force=f"{a['force']:g}", seed=str(a["seed"]))
-                 for a in attrs]
-        plate_area = attrs[0]["lx"] * attrs[0]["ly"]
-        ds, runs, _ = merge_runs(cells, paths, th, crit, plate_area)
+        with xr.open_dataset(paths[0]) as first:
+            plate_area = first.attrs["lx"] * first.attrs["ly"]      # merge_runs refuses runs of other boxes
+        ds, runs, _ = merge_runs([run_cell(p) for p in paths], paths, th, crit, plate_area)
         names = dict(zip(paths, sources))
         runs.assign(path=[os.path.basename(names[p]) for p in runs.path]).round(5).to_csv(
             os.path.join(out, "runs.csv"), index=False)
@@ -61,9 +58,6 @@ def main(config: str, out: str, sources: list[str]) -> None:
         for r in shown.itertuples():
             figures.fig_sections(xr.load_dataset(r.path),
                                  os.path.join(out, f"fig2_sections_phi{r.phi:.3f}_seed{r.seed}"))
-        for stem in os.listdir(out):        # the PNGs are the report's
-            if stem.endswith(".pdf"):
-                os.remove(os.path.join(out, stem))
     with pd.option_context("display.width", 200):
         print(runs[["phi", "seed", "regime", "t_end", "t_transition", "v_shear_before", "v_shear_mean",
                     "psi6_after", "S_peak_after"]].round(4).to_string(index=False))

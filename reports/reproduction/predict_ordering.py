@@ -38,7 +38,6 @@ Commit the predictions before the runs go on. A run checked before it reaches T_
 for the time it reached: its chance is taken over the part watched, so a campaign can be
 checked part way.
 """
-import os
 import sys
 
 import numpy as np
@@ -53,7 +52,6 @@ from engine.analysis.ordering import (count_distribution, disordered_starts, haz
 from engine.analysis.regimes import DISORDERED, JAMMED, ORDERED
 
 KEY = ["phi", "study_force", "seed"]
-figures.PNG_DPI = 80      # small PNGs for git, as draw.py's
 
 
 def band_starts(runs: pd.DataFrame, force: float, phi_min: float, phi_max: float) -> pd.DataFrame:
@@ -216,9 +214,9 @@ def survival(runs_csv: str, force: float, phi_min: float, phi_max: float, t_stud
     band_t = grid[1::5]
     ends = [weibull_projection(watched, ordered, 0.0, t) for t in band_t]
     bands = {weibull: (band_t, [1.0 - e["q_high"] for e in ends], [1.0 - e["q_low"] for e in ends])}
-    figures.fig_ordering_survival(km, watched[~ordered], curves, float(watched.max()), t_study, out_stem,
-                                  f"F = {force:g}, phi = {phi_min:g}-{phi_max:g}: disordered starts", bands)
-    os.remove(f"{out_stem}.pdf")      # the PNG is the report's
+    with figures.small_pngs_only():      # the PNG is the report's
+        figures.fig_ordering_survival(km, watched[~ordered], curves, float(watched.max()), t_study, out_stem,
+                                      f"F = {force:g}, phi = {phi_min:g}-{phi_max:g}: disordered starts", bands)
     return km
 
 
