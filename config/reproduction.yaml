@@ -18,12 +18,14 @@
 # F = 4e4, the study's delayed jump, first had two more seeds (extra_seeds): the seeds' walls
 # shift phi_c by a few thousandths, and there that moves eta by tens of percent. Now every
 # disordered cell has them: the shifts fitted before them said which seeds' walls let each cell
-# flow, and how fast (a test of the fit, reports/reproduction/README.md). Seeds 5-9 there
+# flow, and how fast (a test of the fit, reports/reproduction/README.md). Seeds 5-10 there
 # are more pairs of walls watched for the jump (to t = 1000 and on: the long_stage overlays;
-# 8 and 9 from the thirty-sixth session, to compare this reading's share with mid-h0.425's). 0.593 at F = 1000, the study's smallest force, is Bagnold's alpha at small F
-# beside the phi scan's (the fifteenth session). 0.619 (the study's densest phi) and 0.624 at
-# F = 1e5 are claim (e)'s cells at the distances from this reading's phi_c(1e5) = 0.629 at which
-# the study's eta drops as it orders (the sixteenth session); 0.627 there (seeds 1-7) and
+# 8 and 9 from the thirty-sixth session, 10 from the thirty-seventh, to compare this
+# reading's share with mid-h0.425's: the test at 30 seeds of each, in the report).
+# 0.593 at F = 1000, the study's smallest force, is Bagnold's alpha at small F beside the phi
+# scan's (the fifteenth session). 0.619 (the study's densest phi) and 0.624 at F = 1e5 are
+# claim (e)'s cells at the distances from this reading's phi_c(1e5) = 0.629 at which the
+# study's eta drops as it orders (the sixteenth session); 0.627 there (seeds 1-7) and
 # seeds 5-7 of 0.624 ask whether more of the walls order as phi grows (the seventeenth session).
 # 0.621 for seeds 2 and 3, the two pairs of walls that order at 0.624, asks whether the same
 # walls order a little further from phi_c (the eighteenth session); seeds 1 and 4-6 there, whose
@@ -40,7 +42,7 @@ grid:
     study_force: [4000, 10000, 40000, 100000]
   extra_seeds:
     - {phi: [0.593, 0.608, 0.614], study_force: [4000, 10000, 40000, 100000], seeds: [3, 4]}
-    - {phi: [0.608], study_force: [40000], seeds: [5, 6, 7, 8, 9]}
+    - {phi: [0.608], study_force: [40000], seeds: [5, 6, 7, 8, 9, 10]}
     - {phi: [0.593], study_force: [1000], seeds: [1, 2]}
     - {phi: [0.619, 0.624, 0.627], study_force: [100000], seeds: [1, 2, 3]}
     - {phi: [0.624, 0.627], study_force: [100000], seeds: [4, 5, 6, 7]}
