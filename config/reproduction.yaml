@@ -20,9 +20,9 @@
 # disordered cell has them: the shifts fitted before them said which seeds' walls let each cell
 # flow, and how fast (a test of the fit, reports/reproduction/README.md). Seeds 5-15 there
 # are more pairs of walls watched for the jump (to t = 1000 and on: the long_stage overlays;
-# 8 and 9 from the thirty-sixth session, 10 and 11 from the thirty-seventh, 12-15 from
-# the thirty-eighth), to compare this reading's share with mid-h0.425's: the test at 30
-# seeds of each, in the report.
+# 8 and 9 from the thirty-sixth session, 10 and 11 from the thirty-seventh, 12-14 begun in
+# the thirty-eighth and 15 queued then), to compare this reading's share with mid-h0.425's:
+# the test at 30 seeds of each, in the report.
 # 0.593 at F = 1000, the study's smallest force, is Bagnold's alpha at small F beside the phi
 # scan's (the fifteenth session). 0.619 (the study's densest phi) and 0.624 at F = 1e5 are
 # claim (e)'s cells at the distances from this reading's phi_c(1e5) = 0.629 at which the
