@@ -21,8 +21,8 @@
 # flow, and how fast (a test of the fit, reports/reproduction/README.md). Seeds 5-19 there
 # are more pairs of walls watched for the jump (to t = 1000 and on: the long_stage overlays;
 # 8 and 9 from the thirty-sixth session, 10 and 11 from the thirty-seventh, 12-14 from the
-# thirty-eighth, 15-19 queued in the thirty-ninth), to compare this reading's share with mid-h0.425's:
-# the test at 30 seeds of each, in the report.
+# thirty-eighth, 15-18 from the thirty-ninth, 19-30 queued in the fortieth), to compare this
+# reading's share with mid-h0.425's: the test at 30 seeds of each, in the report.
 # 0.593 at F = 1000, the study's smallest force, is Bagnold's alpha at small F beside the phi
 # scan's (the fifteenth session). 0.619 (the study's densest phi) and 0.624 at F = 1e5 are
 # claim (e)'s cells at the distances from this reading's phi_c(1e5) = 0.629 at which the
@@ -43,7 +43,8 @@ grid:
     study_force: [4000, 10000, 40000, 100000]
   extra_seeds:
     - {phi: [0.593, 0.608, 0.614], study_force: [4000, 10000, 40000, 100000], seeds: [3, 4]}
-    - {phi: [0.608], study_force: [40000], seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19]}
+    - {phi: [0.608], study_force: [40000], seeds: [5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17,
+                                                18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30]}
     - {phi: [0.593], study_force: [1000], seeds: [1, 2]}
     - {phi: [0.619, 0.624, 0.627], study_force: [100000], seeds: [1, 2, 3]}
     - {phi: [0.624, 0.627], study_force: [100000], seeds: [4, 5, 6, 7]}
