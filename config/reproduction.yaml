@@ -18,7 +18,7 @@
 # F = 4e4, the study's delayed jump, first had two more seeds (extra_seeds): the seeds' walls
 # shift phi_c by a few thousandths, and there that moves eta by tens of percent. Now every
 # disordered cell has them: the shifts fitted before them said which seeds' walls let each cell
-# flow, and how fast (a test of the fit, reports/reproduction/README.md). Seeds 5-19 there
+# flow, and how fast (a test of the fit, reports/reproduction/README.md). Seeds 5-30 there
 # are more pairs of walls watched for the jump (to t = 1000 and on: the long_stage overlays;
 # 8 and 9 from the thirty-sixth session, 10 and 11 from the thirty-seventh, 12-14 from the
 # thirty-eighth, 15-18 from the thirty-ninth, 19-30 queued in the fortieth), to compare this
