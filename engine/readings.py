@@ -25,7 +25,7 @@ READINGS = {
     "mid-h0.35": dict(plate_height=-0.35, plate_area_fraction=1.0, plate_jitter=0.25, plate_mass=300.0),
     # between `mid-h0.35` and the a_p = 1.5 readings, at the outermost height where 0.614 arrests
     # (probes at F = 4e4: flows at h = -0.45, arrests at -0.425 in 2 seeds): 0.593 flows disordered to
-    # t = 1000 in 2 seeds; 0.608 jumps to ordered flow at t ~ 152-944 in 9 seeds of 27, the
+    # t = 1000 in 2 seeds; 0.608 jumps to ordered flow at t ~ 152-944 in 11 seeds of 30, the
     # others disordered to t = 1000; 0.611 arrests in 1 seed of 2 (reports/screening_F4e4_t200)
     "mid-h0.425": dict(plate_height=-0.425, plate_area_fraction=1.25, plate_jitter=0.25, plate_mass=300.0),
     # dense plates, rougher (heights jittered by 0.4 d): at F = 4e4 (2 seeds, t = 200) 0.593 flows
