@@ -35,7 +35,7 @@ def test_lint_is_clean(workdir):
 
 @pytest.mark.parametrize("configfile", ["config/config.yaml", "config/paper.yaml", "config/reproduction.yaml",
                                         "config/reproduction_dense-h0.475.yaml", "config/reproduction_phi_scan.yaml",
-                                        "config/reproduction_mid-h0.425.yaml",
+                                        "config/reproduction_mid-h0.425.yaml", "config/reproduction_phi_scan_mid-h0.425.yaml",
                                         "config/tiny.yaml"])
 def test_dry_run_plans_every_cell(workdir, configfile):
     cfg = yaml.safe_load((workdir / configfile).read_text())
