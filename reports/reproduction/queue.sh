@@ -21,5 +21,6 @@ while true; do
     configs=${@:1:$#-1}
     (cd "$dir" && NUMBA_CACHE_DIR="$dir/.numba" snakemake "results/runs/$run.nc" --configfile $configs --cores 1 --nolock -q)
   fi
-  echo "$(date +%T) done ($?): $line"
+  rc=$?      # before $(date) below, which would set $? to its own
+  echo "$(date +%T) done ($rc): $line"
 done
