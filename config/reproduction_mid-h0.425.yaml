@@ -10,6 +10,10 @@
 #     snakemake --cores 2 --configfile config/reproduction_mid-h0.425.yaml config/first_stage_t100.yaml
 # (t = 100), then the same without the overlay (t = 200); the state goes from one session's
 # machine to the next through reports/reproduction/state.py and mid-h0.425/state.
+# 0.617, 0.619 and 0.622 at F = 1e5 (seeds 1 and 2) are claim (e)'s corner at this reading's
+# own phi_c(1e5) = 0.627: mid-h0.35's 0.619, 0.621 and 0.624 moved down by the 0.0022 between
+# the two readings' phi_c(1e5) over the same seeds (the forty-sixth session; each to t = 300,
+# config/long_stage_t300.yaml, their eta predicted before they ran: predictions_F1e5.csv).
 grid:
   phi: [0.593, 0.608, 0.614]
   study_force: [4000, 10000, 40000, 100000]
@@ -17,6 +21,8 @@ grid:
   ordered_starts:
     phi: [0.593, 0.608, 0.614]
     study_force: [4000, 10000, 40000, 100000]
+  extra_seeds:
+    - {phi: [0.617, 0.619, 0.622], study_force: [100000], seeds: [1, 2]}
 engine:
   reading: mid-h0.425
   lx: 16
