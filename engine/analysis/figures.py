@@ -461,7 +461,7 @@ def fig_flow_diagram(cells: pd.DataFrame, divergence: dict, stem: str, shifted: 
     split = cells[(counts > 0).sum(axis=1) > 1]
     if len(split):
         ax.plot(_diagram_x(split), split.study_force, ls="none", marker="s", ms=13, mfc="none", mec="0.3",
-                label="seeds split between regimes (drawn: the majority's)")
+                label="seeds split between regimes (drawn: the majority's; a tie, the denser state's)")
     by_seeds = shifted is not None and shifted.get("status") == "ok"
     fit = shifted if by_seeds else divergence
     if fit.get("status") == "ok":
